@@ -1,0 +1,50 @@
+# raycode: `make demo` and `make test` do all the set-up they need on a fresh Debian 12 machine.
+PRESET   ?= release
+BUILD    := build/$(PRESET)
+JOBS     ?= $(shell nproc)
+PACKAGES := $(shell grep -v '^\#' scripts/debian-packages.txt)
+VENV     := .venv
+PY       := $(VENV)/bin/python
+
+.PHONY: all deps venv configure build test demo bench clean format
+
+all: build
+
+# Install the Debian packages that are missing (one list: scripts/debian-packages.txt).
+deps:
+	@missing=""; for p in $(PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+# Python tools (numpy for the file-format checks, pytest) in a local .venv.
+$(VENV)/.stamp: scripts/requirements.txt | deps
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r scripts/requirements.txt
+	touch $@
+venv: $(VENV)/.stamp
+
+$(BUILD)/build.ninja: | deps
+	cmake --preset $(PRESET)
+configure: $(BUILD)/build.ninja
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build venv
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	RAYCODE_BIN=$(BUILD)/bin/raycode $(PY) -m pytest -q tests/python
+
+demo: build
+	./scripts/demo.sh $(BUILD)/bin/raycode out/demo
+
+bench: build
+	$(BUILD)/bin/raycode bench
+
+format:
+	clang-format -i $$(git ls-files '*.hpp' '*.cpp' '*.cu')
+
+clean:
+	rm -rf build out

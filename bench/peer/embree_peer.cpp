@@ -1,0 +1,2 @@
+// TEMPORARY placeholder: the Embree peer lands with the CLI change.
+#include "peer/embree_peer.hpp"

@@ -1,0 +1,28 @@
+#pragma once
+// Embree 3 as the comparison peer: the same triangles, rtcIntersect1 / rtcOccluded1 per ray.
+#include <memory>
+#include <span>
+
+#include "raycode/geom/ray.hpp"
+#include "raycode/scene.hpp"
+
+namespace raycode::peer {
+
+class EmbreeScene {
+ public:
+  explicit EmbreeScene(const Scene& scene);  // robust, high-quality build
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  double build_ms() const;
+  // rtcIntersect1 (closest) or rtcOccluded1 (any: t and prim left as a miss unless occluded;
+  // an occluded ray gets t = tmin, prim = 0).
+  void trace(std::span<const Ray> rays, std::span<Hit> hits, bool any_hit, unsigned threads) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace raycode::peer

@@ -1,0 +1,63 @@
+#pragma once
+// A scene's BVH: the build tree and every traversal layout made from it. Host only.
+#include <cstdint>
+#include <vector>
+
+#include "raycode/build/median.hpp"
+#include "raycode/build/sah.hpp"
+#include "raycode/build/sbvh.hpp"
+#include "raycode/geom/triangle.hpp"
+#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/bvh32.hpp"
+#include "raycode/layout/raycode_node.hpp"
+#include "raycode/layout/skip_node.hpp"
+#include "raycode/method.hpp"
+#include "raycode/scene.hpp"
+
+namespace raycode {
+
+struct BuildOptions {
+  SahConfig sah{};
+  MedianConfig median{};
+  SbvhConfig sbvh{};
+  bool with_epo = false;  // EPO costs a second pass over the tree; off by default
+};
+
+struct Accel {
+  Builder builder = Builder::Sah;
+  uint32_t triangle_count = 0;
+  BinaryTree tree;
+  TreeStats stats;
+  std::vector<Triangle> triangles;  // the scene's triangles, load order (for brute)
+  std::vector<Triangle> ref_tris;   // the triangle of each reference, in refs order
+  std::vector<uint32_t> ref_prims;  // the prim id of each reference
+  std::vector<Bvh32Node> bvh32;     // stack-* methods
+  std::vector<SkipNode> skip_fixed, skip_random;        // skip-fixed, skip-random
+  std::vector<RayCodeNode> raycode_axis, raycode_geo;   // raycode-axis (and hapala), raycode-geo
+
+  Bvh32View bvh32_view() const { return {bvh32.data(), static_cast<uint32_t>(bvh32.size())}; }
+  static SkipView view(const std::vector<SkipNode>& v) {
+    return {v.data(), static_cast<uint32_t>(v.size())};
+  }
+  static RayCodeView view(const std::vector<RayCodeNode>& v) {
+    return {v.data(), static_cast<uint32_t>(v.size())};
+  }
+  // Bytes of the node layout a method traverses (not counting triangles).
+  uint64_t layout_bytes(Method m) const;
+  uint64_t layout_nodes(Method m) const;
+};
+
+Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options = {});
+
+// The stackless layouts (skip-pointer, ray-code) of an accel, made from its tree; defined
+// with those layouts (src/stackless_layouts.cpp).
+void make_stackless_layouts(Accel& accel);
+uint64_t stackless_layout_nodes(const Accel& accel, Method m);
+
+// Convert a build tree to the 32-byte standard layout (children adjacent: the converter
+// places them so); throws Error on a malformed tree.
+std::vector<Bvh32Node> make_bvh32(const BinaryTree& tree);
+// Checks a Bvh32 layout (indices in range, each node reached once, boxes nested); throws Error.
+void validate(const std::vector<Bvh32Node>& nodes, uint32_t ref_count);
+
+}  // namespace raycode

@@ -1,0 +1,43 @@
+#pragma once
+#include <cstdint>
+
+#include "raycode/core/vec.hpp"
+
+namespace raycode {
+
+// One ray exactly as a row of the rays .npy file (DESIGN §5): ox oy oz tmin dx dy dz tmax.
+// The direction need not be unit length; t is measured in units of |dir|.
+struct Ray {
+  Vec3f org;
+  float tmin = 0.f;
+  Vec3f dir;
+  float tmax = INFINITY;
+};
+static_assert(sizeof(Ray) == 32);
+
+inline constexpr uint32_t kInvalidPrim = 0xFFFFFFFFu;
+
+// One hit exactly as a row of the hits .npy file: t, prim, u, v. A miss is t = inf,
+// prim = 0xFFFFFFFF. u weights v1 and v weights v2 (Embree's convention).
+struct Hit {
+  float t = INFINITY;
+  uint32_t prim = kInvalidPrim;
+  float u = 0.f, v = 0.f;
+  RAYCODE_HD constexpr bool is_hit() const { return prim != kInvalidPrim; }
+};
+static_assert(sizeof(Hit) == 16);
+
+// The ray code of DESIGN §2: c = 4·[d.z<0] + 2·[d.y<0] + [d.x<0], where a zero component
+// counts by its sign bit (−0 is negative), so signbit and never a comparison.
+RAYCODE_HD inline uint32_t ray_code(Vec3f d) {
+  return (sign_bit(d.z) ? 4u : 0u) | (sign_bit(d.y) ? 2u : 0u) | (sign_bit(d.x) ? 1u : 0u);
+}
+
+// A ray that traversal can use: finite origin, finite non-zero direction, tmin <= tmax,
+// neither NaN. Anything else is reported as a miss by the tracers (and rejected by the CLI).
+RAYCODE_HD inline bool is_valid(const Ray& r) {
+  return is_finite(r.org) && is_finite(r.dir) && (r.dir.x != 0.f || r.dir.y != 0.f || r.dir.z != 0.f) &&
+         !is_nan(r.tmin) && !is_nan(r.tmax) && r.tmin <= r.tmax && r.tmin >= 0.f;
+}
+
+}  // namespace raycode

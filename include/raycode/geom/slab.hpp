@@ -1,0 +1,47 @@
+#pragma once
+#include <cstdint>
+
+#include "raycode/core/box.hpp"
+#include "raycode/geom/ray.hpp"
+
+namespace raycode {
+
+// Per-ray data for box tests, computed once per ray.
+struct BoxRay {
+  Vec3f org;
+  Vec3f inv_dir;   // 1/d: a zero component gives ±inf with the sign of the zero
+  uint32_t code;   // ray code (octant) of the direction
+};
+
+RAYCODE_HD inline BoxRay make_box_ray(const Ray& r) {
+  return {r.org, {1.f / r.dir.x, 1.f / r.dir.y, 1.f / r.dir.z}, ray_code(r.dir)};
+}
+
+// Result of a slab test: the entry distance, and whether [tmin, tmax] meets the box.
+struct SlabHit {
+  float tnear;
+  bool hit;
+};
+
+// Slab test (Kay–Kajiya) choosing near/far planes by the ray code, so no per-axis min/max.
+// (lo - o) * inf is NaN only when the origin lies exactly on the plane and d = 0 along that
+// axis; max_f/min_f then keep the running value, so such a slab imposes no constraint (the
+// ray lies in the slab's boundary: conservative). A NaN ray hence never culls: callers reject
+// invalid rays before traversal and triangle tests never report NaN hits.
+// tfar is scaled by 1 + 2γ(3) (Ize, "Robust BVH Ray Traversal", JCGT 2013) so that rounding
+// never misses a box the exact ray meets; a relative factor, independent of the scene's scale.
+RAYCODE_HD RAYCODE_FORCEINLINE SlabHit intersect_box(const Box3f& b, const BoxRay& r, float tmin,
+                                                     float tmax) {
+  const bool nx = r.code & 1u, ny = r.code & 2u, nz = r.code & 4u;
+  const float tnx = ((nx ? b.hi.x : b.lo.x) - r.org.x) * r.inv_dir.x;
+  const float tny = ((ny ? b.hi.y : b.lo.y) - r.org.y) * r.inv_dir.y;
+  const float tnz = ((nz ? b.hi.z : b.lo.z) - r.org.z) * r.inv_dir.z;
+  const float tfx = ((nx ? b.lo.x : b.hi.x) - r.org.x) * r.inv_dir.x;
+  const float tfy = ((ny ? b.lo.y : b.hi.y) - r.org.y) * r.inv_dir.y;
+  const float tfz = ((nz ? b.lo.z : b.hi.z) - r.org.z) * r.inv_dir.z;
+  const float tn = max_f(max_f(max_f(tmin, tnx), tny), tnz);
+  const float tf = min_f(min_f(min_f(tmax, tfx), tfy), tfz) * 1.00000024f;
+  return {tn, tn <= tf};
+}
+
+}  // namespace raycode

@@ -1,0 +1,37 @@
+#pragma once
+// The leaf callback the tracers hand to every traversal: intersects a leaf's references.
+#include <cstdint>
+
+#include "raycode/geom/ray.hpp"
+#include "raycode/geom/watertight.hpp"
+#include "raycode/traverse/tags.hpp"
+
+namespace raycode {
+
+template <class HitKind, class CountKind>
+struct TriangleLeaf {
+  const Triangle* tris;    // triangle of each reference
+  const uint32_t* prims;   // prim id of each reference (nullptr: the reference is the prim id)
+  WatertightRay ray;
+  float tmin;
+  Hit* hit;
+  Counters<CountKind>* ctr;
+
+  // Intersects references [first, first + count) within [tmin, tmax]; shrinks tmax to every
+  // closer hit; returns whether one was found (any-hit returns at the first).
+  RAYCODE_HD bool operator()(uint32_t first, uint32_t count, float& tmax) const {
+    bool found = false;
+    for (uint32_t i = first; i < first + count; ++i) {
+      ctr->tri_test();
+      const TriangleHit h = intersect_triangle(tris[i], ray, tmin, tmax);
+      if (!h.hit) continue;
+      tmax = h.t;
+      *hit = {h.t, prims ? prims[i] : i, h.u, h.v};
+      found = true;
+      if (is_any_hit<HitKind>) return true;
+    }
+    return found;
+  }
+};
+
+}  // namespace raycode

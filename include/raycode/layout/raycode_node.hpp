@@ -1,0 +1,39 @@
+#pragma once
+#include <cstdint>
+
+#include "raycode/core/box.hpp"
+
+namespace raycode {
+
+// The ray-code node (seed notes §1.4–1.5): 32 bytes, the size of the standard node, no side
+// arrays. Siblings are adjacent; every node knows its parent; inner nodes carry the 8-bit swap
+// mask (bit c set = visit the second child first for rays of octant c).
+//   offset  0: float lo[3]     box minimum
+//   offset 12: float hi[3]     box maximum
+//   offset 24: uint32 index    bit 31: 1 = leaf
+//                              bits 0..30: inner: first child (the second is +1); leaf: first ref
+//   offset 28: uint32 link     bits 0..23: parent index (kRayCodeNoParent for the root)
+//                              bits 24..31: inner: swap mask; leaf: reference count (1..255)
+// Limits: at most kRayCodeMaxNodes nodes, 2^31 references, 255 references per leaf.
+struct RayCodeNode {
+  Box3f box;
+  uint32_t index;
+  uint32_t link;
+
+  RAYCODE_HD constexpr bool is_leaf() const { return (index >> 31) != 0; }
+  RAYCODE_HD constexpr uint32_t first() const { return index & 0x7FFFFFFFu; }  // child or ref
+  RAYCODE_HD constexpr uint32_t parent() const { return link & 0x00FFFFFFu; }
+  RAYCODE_HD constexpr uint32_t mask() const { return link >> 24; }   // inner nodes
+  RAYCODE_HD constexpr uint32_t count() const { return link >> 24; }  // leaves
+};
+static_assert(sizeof(RayCodeNode) == 32, "the ray-code node is the size of the standard node");
+
+inline constexpr uint32_t kRayCodeNoParent = 0x00FFFFFFu;
+inline constexpr uint32_t kRayCodeMaxNodes = 0x00FFFFFFu;  // parent field must fit in 24 bits
+
+struct RayCodeView {
+  const RayCodeNode* nodes = nullptr;
+  uint32_t node_count = 0;
+};
+
+}  // namespace raycode

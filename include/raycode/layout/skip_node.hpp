@@ -1,0 +1,29 @@
+#pragma once
+#include <cstdint>
+
+#include "raycode/core/box.hpp"
+
+namespace raycode {
+
+// The threaded (skip-pointer) node of Thrane & Simonsen (2005): nodes in depth-first order, the
+// first child of an inner node is the next node, and an inner node's skip index is the node
+// that follows its subtree. A leaf's skip is always its own index + 1, so it is not stored.
+//   offset  0: float lo[3]     box minimum
+//   offset 12: float hi[3]     box maximum
+//   offset 24: uint32 index    inner: skip index (node_count ends the traversal); leaf: first ref
+//   offset 28: uint32 count    reference count of a leaf; 0 for inner nodes
+struct SkipNode {
+  Box3f box;
+  uint32_t index;
+  uint32_t count;
+
+  RAYCODE_HD constexpr bool is_leaf() const { return count != 0; }
+};
+static_assert(sizeof(SkipNode) == 32, "the skip node is the size of the standard node");
+
+struct SkipView {
+  const SkipNode* nodes = nullptr;
+  uint32_t node_count = 0;
+};
+
+}  // namespace raycode

@@ -1,0 +1,49 @@
+#pragma once
+// One ray through one method: the body shared unchanged by the CPU batch tracer (src/trace.cpp)
+// and the CUDA kernels (cuda/). Each method's traversal is its own header under traverse/.
+#include <cstdint>
+
+#include "raycode/geom/ray.hpp"
+#include "raycode/geom/slab.hpp"
+#include "raycode/geom/triangle_leaf.hpp"
+#include "raycode/layout/bvh32.hpp"
+#include "raycode/layout/raycode_node.hpp"
+#include "raycode/layout/skip_node.hpp"
+#include "raycode/method.hpp"
+#include "raycode/traverse/brute.hpp"
+#include "raycode/traverse/stack_dist.hpp"
+#include "raycode/traverse/tags.hpp"
+
+namespace raycode {
+
+// Device-copyable pointers to everything a method may need.
+struct TraceViews {
+  Bvh32View bvh32;
+  SkipView skip_fixed, skip_random;
+  RayCodeView raycode_axis, raycode_geo;
+  const Triangle* ref_tris = nullptr;   // per reference
+  const uint32_t* ref_prims = nullptr;  // per reference
+  const Triangle* tris = nullptr;       // load order (brute)
+  uint32_t triangle_count = 0;
+  uint64_t seed = 1;                    // stack-random
+};
+
+template <Method M, class HitKind, class CountKind>
+RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t ray_index, Hit& hit,
+                                 Counters<CountKind>& ctr) {
+  hit = Hit{};
+  if (!is_valid(ray)) return;  // NaN/inf, zero direction, tmin > tmax: a miss
+  float tmax = ray.tmax;
+  const bool by_ref = M != Method::Brute;
+  TriangleLeaf<HitKind, CountKind> leaf{by_ref ? v.ref_tris : v.tris, by_ref ? v.ref_prims : nullptr,
+                                        make_watertight_ray(ray), ray.tmin, &hit, &ctr};
+  const BoxRay br = make_box_ray(ray);
+  if constexpr (M == Method::Brute) {
+    traverse_brute<HitKind>(v.triangle_count, tmax, leaf, ctr);
+  } else if constexpr (M == Method::StackDist) {
+    traverse_stack_dist<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
+  }
+  // RAYCODE-METHODS: the stackless and naive-order methods are dispatched here.
+}
+
+}  // namespace raycode

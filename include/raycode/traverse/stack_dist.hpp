@@ -1,0 +1,64 @@
+#pragma once
+// "stack-dist": the usual baseline. Child boxes are tested at the parent; the nearer child
+// (by box entry distance) is visited first, the farther pushed with its entry distance so
+// that it is skipped on pop once a closer hit is known (as in Aila & Laine, HPG 2009).
+#include <cstdint>
+
+#include "raycode/geom/slab.hpp"
+#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/bvh32.hpp"
+#include "raycode/traverse/tags.hpp"
+
+namespace raycode {
+
+// node_visits: nodes made current (root, descended and popped children).
+// box_tests: the root's test plus two per inner node visited.
+template <class HitKind, class CountKind, class LeafFn>
+RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, float tmin,
+                                    float& tmax, LeafFn&& leaf, Counters<CountKind>& ctr) {
+  if (bvh.node_count == 0) return;
+  ctr.box_test();
+  if (!intersect_box(bvh.nodes[0].box, ray, tmin, tmax).hit) return;
+  struct Entry {
+    uint32_t node;
+    float tnear;
+  };
+  Entry stack[kMaxDepth];
+  uint32_t sp = 0;
+  uint32_t cur = 0;
+  for (;;) {
+    ctr.node_visit();
+    const Bvh32Node& n = bvh.nodes[cur];
+    if (n.is_leaf()) {
+      // Leaf: hand its references to the callback; any-hit ends at the first hit.
+      if (leaf(n.index, n.count(), tmax) && is_any_hit<HitKind>) return;
+    } else {
+      // Inner: test both children, descend into the nearer, push the farther.
+      const uint32_t c = n.index;
+      ctr.box_test(2);
+      const SlabHit h0 = intersect_box(bvh.nodes[c].box, ray, tmin, tmax);
+      const SlabHit h1 = intersect_box(bvh.nodes[c + 1].box, ray, tmin, tmax);
+      if (h0.hit && h1.hit) {
+        const bool second_nearer = h1.tnear < h0.tnear;
+        stack[sp++] = {second_nearer ? c : c + 1, second_nearer ? h0.tnear : h1.tnear};
+        cur = second_nearer ? c + 1 : c;
+        continue;
+      }
+      if (h0.hit || h1.hit) {
+        cur = h0.hit ? c : c + 1;
+        continue;
+      }
+    }
+    // Pop, skipping entries that start beyond the closest hit found since they were pushed.
+    for (;;) {
+      if (sp == 0) return;
+      const Entry e = stack[--sp];
+      if (e.tnear <= tmax) {
+        cur = e.node;
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace raycode

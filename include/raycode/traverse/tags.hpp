@@ -1,0 +1,46 @@
+#pragma once
+// Named template tags for the traversal variants (never bare bools), and the counters.
+#include <cstdint>
+
+#include "raycode/core/hd.hpp"
+
+namespace raycode {
+
+struct ClosestHit {};  // find the nearest hit in [tmin, tmax]
+struct AnyHit {};      // stop at the first hit found in [tmin, tmax]
+
+struct Counting {};    // count node visits, box tests, triangle tests, parent steps
+struct Plain {};       // the timed path: no counters at all
+
+// Per-ray counters (DESIGN §3). node_visits counts node records fetched, including the
+// fetches made while climbing back to a parent; parent_steps counts those climbs.
+struct RayCounters {
+  uint32_t node_visits = 0, box_tests = 0, tri_tests = 0, parent_steps = 0;
+};
+
+template <class CountKind>
+struct Counters;
+
+template <>
+struct Counters<Counting> {
+  RayCounters c;
+  RAYCODE_HD void node_visit(uint32_t n = 1) { c.node_visits += n; }
+  RAYCODE_HD void box_test(uint32_t n = 1) { c.box_tests += n; }
+  RAYCODE_HD void tri_test(uint32_t n = 1) { c.tri_tests += n; }
+  RAYCODE_HD void parent_step(uint32_t n = 1) { c.parent_steps += n; }
+};
+
+template <>
+struct Counters<Plain> {
+  RAYCODE_HD void node_visit(uint32_t = 1) {}
+  RAYCODE_HD void box_test(uint32_t = 1) {}
+  RAYCODE_HD void tri_test(uint32_t = 1) {}
+  RAYCODE_HD void parent_step(uint32_t = 1) {}
+};
+
+template <class HitKind>
+inline constexpr bool is_any_hit = false;
+template <>
+inline constexpr bool is_any_hit<AnyHit> = true;
+
+}  // namespace raycode

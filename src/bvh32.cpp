@@ -1,0 +1,74 @@
+#include <fmt/format.h>
+
+#include "raycode/accel.hpp"
+#include "raycode/core/error.hpp"
+
+namespace raycode {
+
+std::vector<Bvh32Node> make_bvh32(const BinaryTree& tree) {
+  std::vector<Bvh32Node> out;
+  if (tree.empty()) return out;
+  out.resize(tree.nodes.size());
+  // Breadth-free placement: each inner node's children get two adjacent fresh slots.
+  struct Item {
+    uint32_t src, dst;
+  };
+  std::vector<Item> todo{{0, 0}};
+  uint32_t next = 1;
+  while (!todo.empty()) {
+    const Item it = todo.back();
+    todo.pop_back();
+    const BinaryNode& n = tree.nodes.at(it.src);
+    Bvh32Node& o = out.at(it.dst);
+    o.box = n.box;
+    if (n.is_leaf()) {
+      if (n.ref_count > 0x3FFFFFFFu) throw Error("bvh32: leaf has too many references");
+      o.index = n.first_ref;
+      o.meta = n.ref_count;
+    } else {
+      if (next + 2 > out.size()) throw Error("bvh32: build tree is not a binary tree");
+      o.index = next;
+      o.meta = uint32_t(n.split_axis < 0 ? 0 : n.split_axis) << 30;
+      todo.push_back({n.child[1], next + 1});
+      todo.push_back({n.child[0], next});
+      next += 2;
+    }
+  }
+  if (next != out.size()) throw Error("bvh32: build tree has unreachable nodes");
+  return out;
+}
+
+void validate(const std::vector<Bvh32Node>& nodes, uint32_t ref_count) {
+  if (nodes.empty()) return;
+  std::vector<uint8_t> seen(nodes.size(), 0);
+  struct Item {
+    uint32_t node, depth;
+  };
+  std::vector<Item> todo{{0, 1}};
+  while (!todo.empty()) {
+    const auto [k, depth] = todo.back();
+    todo.pop_back();
+    if (k >= nodes.size()) throw Error(fmt::format("bvh32: node index {} out of range", k));
+    if (seen[k]++) throw Error(fmt::format("bvh32: node {} reached twice", k));
+    if (depth > kMaxDepth) throw Error(fmt::format("bvh32: depth exceeds {}", kMaxDepth));
+    const Bvh32Node& n = nodes[k];
+    if (n.is_leaf()) {
+      if (uint64_t(n.index) + n.count() > ref_count)
+        throw Error(fmt::format("bvh32: leaf {} references past the end", k));
+      continue;
+    }
+    if (n.axis() > 2) throw Error(fmt::format("bvh32: node {} has split axis {}", k, n.axis()));
+    if (uint64_t(n.index) + 1 >= nodes.size())
+      throw Error(fmt::format("bvh32: node {} child index out of range", k));
+    for (uint32_t c = n.index; c < n.index + 2; ++c) {
+      if (c <= k) throw Error(fmt::format("bvh32: node {} has child {} not after it", k, c));
+      if (!n.box.contains(nodes[c].box))
+        throw Error(fmt::format("bvh32: child {} box not inside parent {}", c, k));
+      todo.push_back({c, depth + 1});
+    }
+  }
+  for (size_t k = 0; k < nodes.size(); ++k)
+    if (!seen[k]) throw Error(fmt::format("bvh32: node {} unreachable", k));
+}
+
+}  // namespace raycode

@@ -1,0 +1,89 @@
+#include "raycode/method.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <utility>
+
+#include "raycode/core/error.hpp"
+
+namespace raycode {
+namespace {
+
+constexpr std::array<std::pair<Method, std::string_view>, 10> kMethods = {{
+    {Method::Brute, "brute"},
+    {Method::StackDist, "stack-dist"},
+    {Method::StackAxis, "stack-axis"},
+    {Method::StackNaive, "stack-naive"},
+    {Method::StackRandom, "stack-random"},
+    {Method::SkipFixed, "skip-fixed"},
+    {Method::SkipRandom, "skip-random"},
+    {Method::RaycodeAxis, "raycode-axis"},
+    {Method::RaycodeGeo, "raycode-geo"},
+    {Method::Hapala, "hapala"},
+}};
+
+std::string joined_ids() {
+  std::string s;
+  for (const auto& [m, id] : kMethods) s += (s.empty() ? "" : ", ") + std::string(id);
+  return s;
+}
+
+}  // namespace
+
+std::string_view method_id(Method m) {
+  for (const auto& [mm, id] : kMethods)
+    if (mm == m) return id;
+  return "?";
+}
+
+Method parse_method(std::string_view id) {
+  for (const auto& [m, mid] : kMethods)
+    if (mid == id) return m;
+  throw Error(fmt::format("unknown method '{}' (valid: {}, all)", id, joined_ids()));
+}
+
+std::vector<Method> all_methods() {
+  std::vector<Method> v;
+  for (const auto& [m, id] : kMethods) v.push_back(m);
+  return v;
+}
+
+std::vector<Method> parse_method_list(std::string_view list) {
+  if (list == "all") return all_methods();
+  std::vector<Method> v;
+  size_t start = 0;
+  while (start <= list.size()) {
+    size_t end = list.find(',', start);
+    if (end == std::string_view::npos) end = list.size();
+    v.push_back(parse_method(list.substr(start, end - start)));
+    start = end + 1;
+  }
+  return v;
+}
+
+std::string_view builder_id(Builder b) {
+  switch (b) {
+    case Builder::Sah: return "sah";
+    case Builder::Median: return "median";
+    case Builder::Sbvh: return "sbvh";
+  }
+  return "?";
+}
+
+Builder parse_builder(std::string_view id) {
+  if (id == "sah") return Builder::Sah;
+  if (id == "median") return Builder::Median;
+  if (id == "sbvh") return Builder::Sbvh;
+  throw Error(fmt::format("unknown builder '{}' (valid: sah, median, sbvh)", id));
+}
+
+std::string_view hit_mode_id(HitMode m) { return m == HitMode::Closest ? "closest" : "any"; }
+
+HitMode parse_hit_mode(std::string_view id) {
+  if (id == "closest") return HitMode::Closest;
+  if (id == "any") return HitMode::Any;
+  throw Error(fmt::format("unknown mode '{}' (valid: closest, any)", id));
+}
+
+}  // namespace raycode
