@@ -22,10 +22,13 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   const auto t1 = std::chrono::steady_clock::now();
   validate(a.tree, a.triangle_count);
   const SahCosts costs = builder == Builder::Sbvh ? options.sbvh.sah.costs : options.sah.costs;
-  const uint64_t peak = a.tree.empty() ? 0 : 0;
+  // The builder's own figure when it reports one (SBVH), else the SAH builder's estimate.
+  const uint64_t peak = a.tree.peak_bytes ? a.tree.peak_bytes
+                        : builder == Builder::Sah ? sah_peak_bytes(scene.triangles.size())
+                                                  : 0;
   a.stats = compute_tree_stats(a.tree, scene.triangles, costs, options.with_epo);
   a.stats.build_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  if (a.stats.peak_bytes == 0) a.stats.peak_bytes = peak;
+  a.stats.peak_bytes = peak;
 
   a.ref_tris.reserve(a.tree.refs.size());
   a.ref_prims = a.tree.refs;

@@ -1,11 +1,17 @@
-// TEMPORARY placeholder until the loaders and procedural scenes land.
+// load_scene: the scene spec ("proc:NAME[:SIZE]" or a file path) to a checked triangle array.
 #include "raycode/scene.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <system_error>
+
 #include "raycode/core/error.hpp"
+#include "scene_detail.hpp"
 
 namespace raycode {
+
+namespace fs = std::filesystem;
 
 Box3f Scene::bounds() const {
   Box3f b;
@@ -19,30 +25,67 @@ void check_scene(const Scene& scene) {
       throw Error(fmt::format("{}: triangle {} has a NaN or infinite vertex", scene.name, i));
 }
 
-std::vector<std::string> procedural_scene_names() { return {"soup"}; }
+namespace {
 
-Scene make_procedural_scene(const std::string& name, uint32_t size) {
-  Scene s;
-  s.name = "proc:" + name;
-  uint32_t state = 12345;
-  auto rnd = [&] {
-    state = state * 1664525u + 1013904223u;
-    return (state >> 8) * (1.f / 16777216.f);
-  };
-  const uint32_t n = size ? size : 1000;
-  for (uint32_t i = 0; i < n; ++i) {
-    Vec3f c{rnd() * 10, rnd() * 10, rnd() * 10};
-    s.triangles.push_back({c, c + Vec3f{rnd(), rnd(), rnd()}, c + Vec3f{rnd(), rnd(), rnd()}});
+Scene load_procedural(const std::string& spec) {
+  const std::string rest = spec.substr(5);
+  const size_t colon = rest.find(':');
+  const std::string name = rest.substr(0, colon);
+  uint32_t size = 0;
+  if (colon != std::string::npos) {
+    const std::string digits = rest.substr(colon + 1);
+    bool ok = !digits.empty();
+    uint64_t v = 0;
+    for (char c : digits) {
+      if (c < '0' || c > '9') ok = false;
+      else v = std::min<uint64_t>(v * 10 + uint64_t(c - '0'), 0xFFFFFFFFull);  // saturates: "too large" below
+    }
+    if (!ok || v == 0)
+      throw Error(fmt::format("{}: SIZE must be a positive integer (proc:NAME or proc:NAME:SIZE)", spec));
+    size = uint32_t(v);
   }
+  Scene s = make_procedural_scene(name, size);
+  s.name = spec;
   return s;
 }
 
-Scene load_scene(const std::string& spec, const std::filesystem::path&) {
-  if (spec.rfind("proc:", 0) == 0) return make_procedural_scene(spec.substr(5), 0);
-  throw Error("load_scene: files not supported yet");
-}
+}  // namespace
 
-void write_scene_binary(const Scene&, const std::filesystem::path&) {}
-Scene read_scene_binary(const std::filesystem::path&) { return {}; }
+Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
+  if (spec.empty()) throw Error("empty scene name (give a file or proc:NAME)");
+  if (spec.rfind("proc:", 0) == 0) return load_procedural(spec);
+
+  const fs::path path(spec);
+  Scene s;
+  s.name = spec;
+  if (cache_dir.empty()) {
+    s.triangles = detail::load_file_triangles(path);
+    check_scene(s);
+    return s;
+  }
+
+  // The key needs the file's size and mtime: a missing file is reported by the loader.
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    s.triangles = detail::load_file_triangles(path);  // throws the precise error
+  }
+  const fs::path cached = detail::cache_file_for(path, cache_dir);
+  if (fs::is_regular_file(cached, ec)) {
+    try {
+      Scene c = read_scene_binary(cached);
+      c.name = spec;
+      check_scene(c);
+      return c;
+    } catch (const Error&) {
+      // A stale or damaged cache entry is rebuilt below and overwritten.
+    }
+  }
+  s.triangles = detail::load_file_triangles(path);
+  check_scene(s);
+  fs::create_directories(cache_dir, ec);
+  if (ec) throw Error(fmt::format("{}: cannot create the cache folder: {}", cache_dir.string(), ec.message()));
+  write_scene_binary(s, cached);
+  return s;
+}
 
 }  // namespace raycode

@@ -64,7 +64,7 @@ std::vector<NamedScene> adversarial_scenes() {
     v.push_back({"soup", s});
   }
   for (const std::string& name : procedural_scene_names())
-    if (name != "soup") v.push_back({"proc-" + name, make_procedural_scene(name, 0)});
+    if (name != "soup") v.push_back({"proc-" + name, make_procedural_scene(name, 3000)});
   return v;
 }
 

@@ -23,6 +23,9 @@ struct SlabHit {
   bool hit;
 };
 
+// 1 + 2γ(3), γ(n) = n·u/(1 − n·u), u = 2^-24: the far-distance scale of Ize (below).
+inline constexpr float kSlabFarScale = 1.00000024f;
+
 // Slab test (Kay–Kajiya) choosing near/far planes by the ray code, so no per-axis min/max.
 // (lo - o) * inf is NaN only when the origin lies exactly on the plane and d = 0 along that
 // axis; max_f/min_f then keep the running value, so such a slab imposes no constraint (the
@@ -40,8 +43,14 @@ RAYCODE_HD RAYCODE_FORCEINLINE SlabHit intersect_box(const Box3f& b, const BoxRa
   const float tfy = ((ny ? b.lo.y : b.hi.y) - r.org.y) * r.inv_dir.y;
   const float tfz = ((nz ? b.lo.z : b.hi.z) - r.org.z) * r.inv_dir.z;
   const float tn = max_f(max_f(max_f(tmin, tnx), tny), tnz);
-  const float tf = min_f(min_f(min_f(tmax, tfx), tfy), tfz) * 1.00000024f;
+  const float tf = min_f(min_f(min_f(tmax, tfx), tfy), tfz) * kSlabFarScale;
   return {tn, tn <= tf};
+}
+
+// Whether a box entered at tnear (from an earlier slab test) can still hold a hit closer than
+// tmax; the same tolerance as intersect_box, so culling a deferred box agrees with testing it.
+RAYCODE_HD RAYCODE_FORCEINLINE bool entry_within(float tnear, float tmax) {
+  return tnear <= tmax * kSlabFarScale;
 }
 
 }  // namespace raycode

@@ -53,7 +53,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
     for (;;) {
       if (sp == 0) return;
       const Entry e = stack[--sp];
-      if (e.tnear <= tmax) {
+      if (entry_within(e.tnear, tmax)) {
         cur = e.node;
         break;
       }

@@ -1,0 +1,24 @@
+#pragma once
+// Private to the scene layer (src/scene*.cpp, src/procedural.cpp): the pieces load_scene joins.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "raycode/scene.hpp"
+
+namespace raycode::detail {
+
+// Triangles of a file through assimp (gzip-compressed when the name ends in .gz), in load
+// order: nodes depth first from the root, a node's meshes in order, a mesh's faces in order,
+// node transforms applied. Throws Error naming the file and the problem.
+std::vector<Triangle> load_file_triangles(const std::filesystem::path& path);
+
+// The cache file for a source file in cache_dir: keyed by absolute path, size and mtime.
+std::filesystem::path cache_file_for(const std::filesystem::path& source,
+                                     const std::filesystem::path& cache_dir);
+
+// FNV-1a 64 over 8-byte little-endian words (the tail byte by byte): the cache checksum.
+uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull);
+
+}  // namespace raycode::detail

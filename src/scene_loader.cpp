@@ -1,0 +1,207 @@
+// File scenes through assimp, with gzip handled here (zlib) so that any format assimp reads
+// can also come compressed: x.obj.gz is inflated into memory and handed to assimp with the
+// inner extension ("obj") as the format hint.
+#include <zlib.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <system_error>
+
+#include "raycode/core/error.hpp"
+#include "scene_detail.hpp"
+
+namespace raycode::detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Lower-case extension without the dot ("obj"), "" when none.
+std::string extension_of(const fs::path& p) {
+  std::string e = p.extension().string();
+  if (!e.empty() && e[0] == '.') e.erase(0, 1);
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e;
+}
+
+// assimp's messages may span lines; the error must stay one line.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  if (s.size() > 240) s = s.substr(0, 240) + "...";
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s.empty() ? std::string("unknown error") : s;
+}
+
+// zlib's message without the file name it puts in front.
+std::string gz_message(gzFile f, const std::string& name, int* code) {
+  std::string m = one_line(gzerror(f, code));
+  if (m.rfind(name + ": ", 0) == 0) m.erase(0, name.size() + 2);
+  return m;
+}
+
+std::vector<char> read_gzip(const fs::path& path) {
+  const std::string name = path.string();
+  gzFile f = gzopen(name.c_str(), "rb");
+  if (!f) throw Error(fmt::format("{}: cannot open: {}", name, std::strerror(errno)));
+  std::vector<char> out;
+  const size_t chunk = size_t(1) << 22;
+  for (;;) {
+    const size_t at = out.size();
+    out.resize(at + chunk);
+    const int n = gzread(f, out.data() + at, unsigned(chunk));
+    if (n < 0) {
+      int code = 0;
+      const std::string msg = gz_message(f, name, &code);
+      gzclose_r(f);
+      // zlib says "unexpected end of file" for a cut-off stream, "incorrect data check" for
+      // a CRC mismatch, "invalid ..." for corrupted deflate data.
+      throw Error(fmt::format("{}: truncated or corrupted gzip data ({})", name, msg));
+    }
+    out.resize(at + size_t(n));
+    if (n == 0) break;
+  }
+  // gzread copies a file that is not gzip at all through unchanged ("transparent" mode).
+  const bool direct = gzdirect(f) != 0;
+  int code = Z_OK;
+  const std::string msg = gz_message(f, name, &code);
+  const int rc = gzclose_r(f);
+  if (code != Z_OK) throw Error(fmt::format("{}: truncated or corrupted gzip data ({})", name, msg));
+  if (direct) throw Error(fmt::format("{}: not gzip data despite the .gz name", name));
+  if (rc != Z_OK)
+    throw Error(fmt::format("{}: truncated or corrupted gzip data ({})", name,
+                            rc == Z_BUF_ERROR ? "unexpected end of file" : "zlib error " + std::to_string(rc)));
+  if (out.empty()) throw Error(fmt::format("{}: empty file (nothing inside the gzip stream)", name));
+  return out;
+}
+
+// Text formats must be text: assimp's OBJ parser skips lines it does not know, so random
+// bytes would otherwise come out as an odd scene or "no triangles" instead of "garbage".
+void check_text(const std::string& name, const char* data, size_t size, const std::string& ext) {
+  if (ext != "obj") return;
+  const size_t n = std::min<size_t>(size, size_t(1) << 20);
+  if (std::memchr(data, '\0', n))
+    throw Error(fmt::format("{}: garbage content (binary data in a text .obj file)", name));
+}
+
+bool is_identity(const aiMatrix4x4& m) {
+  const float id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  const float* p = &m.a1;
+  for (int i = 0; i < 16; ++i)
+    if (p[i] != id[i]) return false;
+  return true;
+}
+
+struct Walker {
+  const aiScene* scene;
+  const std::string& name;
+  std::vector<Triangle>& out;
+
+  void node(const aiNode* nd, const aiMatrix4x4& parent, int depth) {
+    if (depth > 1000) throw Error(fmt::format("{}: node hierarchy too deep", name));
+    const aiMatrix4x4 xf = parent * nd->mTransformation;
+    const bool identity = is_identity(xf);
+    for (unsigned k = 0; k < nd->mNumMeshes; ++k) {
+      const unsigned mi = nd->mMeshes[k];
+      if (mi >= scene->mNumMeshes) throw Error(fmt::format("{}: node refers to a missing mesh", name));
+      mesh(scene->mMeshes[mi], xf, identity);
+    }
+    for (unsigned c = 0; c < nd->mNumChildren; ++c) node(nd->mChildren[c], xf, depth + 1);
+  }
+
+  void mesh(const aiMesh* m, const aiMatrix4x4& xf, bool identity) {
+    if (!m->mVertices) return;
+    // Identity transforms are skipped so that vertices keep their exact bits (-0 included).
+    auto vert = [&](unsigned i) {
+      if (i >= m->mNumVertices) throw Error(fmt::format("{}: face index {} out of range", name, i));
+      const aiVector3D v = identity ? m->mVertices[i] : xf * m->mVertices[i];
+      return Vec3f{v.x, v.y, v.z};
+    };
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines are dropped
+      out.push_back({vert(face.mIndices[0]), vert(face.mIndices[1]), vert(face.mIndices[2])});
+    }
+  }
+};
+
+// Triangulate only: no vertex joining or mesh splitting/sorting, so faces keep file order.
+constexpr unsigned kPostProcess = aiProcess_Triangulate;
+
+void validate_raw(const aiScene* scene, const std::string& name) {
+  if (scene->mNumMeshes && !scene->mMeshes) throw Error(fmt::format("{}: broken mesh list", name));
+  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+    const aiMesh* m = scene->mMeshes[mi];
+    if (!m) throw Error(fmt::format("{}: broken mesh list", name));
+    if ((m->mNumVertices && !m->mVertices) || (m->mNumFaces && !m->mFaces))
+      throw Error(fmt::format("{}: mesh {} has no vertex or face data (truncated file?)", name, mi));
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices && !face.mIndices)
+        throw Error(fmt::format("{}: face {} has no indices (truncated file?)", name, f));
+      for (unsigned k = 0; k < face.mNumIndices; ++k)
+        if (face.mIndices[k] >= m->mNumVertices)
+          throw Error(fmt::format("{}: face {} refers to vertex {} of {} (truncated or corrupted file?)", name, f,
+                                  face.mIndices[k], m->mNumVertices));
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Triangle> load_file_triangles(const fs::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw Error(fmt::format("{}: no such file", name));
+  if (!fs::is_regular_file(st)) throw Error(fmt::format("{}: not a regular file", name));
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw Error(fmt::format("{}: cannot read: {}", name, ec.message()));
+  if (size == 0) throw Error(fmt::format("{}: empty file", name));
+
+  const bool gz = extension_of(path) == "gz";
+  const std::string ext = extension_of(gz ? path.stem() : path);
+  if (ext.empty())
+    throw Error(fmt::format("{}: no file extension to tell the format (.obj, .ply, .gltf, ...)", name));
+
+  Assimp::Importer importer;  // no DefaultLogger is created, so assimp stays silent
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
+  const unsigned flags = 0;  // post-processing comes after validate_raw()
+  const aiScene* scene = nullptr;
+  if (gz) {
+    const std::vector<char> bytes = read_gzip(path);
+    check_text(name, bytes.data(), bytes.size(), ext);
+    scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str());
+  } else {
+    {
+      // Open it ourselves first: assimp's "unable to open" does not say why.
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw Error(fmt::format("{}: cannot read: {}", name, std::strerror(errno)));
+      if (ext == "obj") {
+        std::vector<char> head(size_t(std::min<uintmax_t>(size, uintmax_t(1) << 20)));
+        in.read(head.data(), std::streamsize(head.size()));
+        check_text(name, head.data(), size_t(in.gcount()), ext);
+      }
+    }
+    scene = importer.ReadFile(name, flags);
+  }
+  if (!scene) throw Error(fmt::format("{}: cannot parse as .{}: {}", name, ext, one_line(importer.GetErrorString())));
+  // Importers can hand back broken meshes from broken files (a cut-off binary PLY gives
+  // out-of-range indices that crash aiProcess_Triangulate), so the raw import is checked
+  // before any post-processing runs.
+  validate_raw(scene, name);
+  scene = importer.ApplyPostProcessing(kPostProcess);
+  if (!scene) throw Error(fmt::format("{}: cannot parse as .{}: {}", name, ext, one_line(importer.GetErrorString())));
+  std::vector<Triangle> tris;
+  if (scene->mRootNode) Walker{scene, name, tris}.node(scene->mRootNode, aiMatrix4x4(), 0);
+  if (tris.empty()) throw Error(fmt::format("no triangles in {}", name));
+  return tris;
+}
+
+}  // namespace raycode::detail

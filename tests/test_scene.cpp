@@ -1,0 +1,427 @@
+// The scene layer: file loaders (through assimp, gzip), bad-input errors, the binary cache,
+// the procedural scenes, and the shared benchmark scenes when present.
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstring>
+#include <fstream>
+#include <functional>
+
+#include "raycode/core/error.hpp"
+#include "raycode/geom/watertight.hpp"
+#include "raycode/scene.hpp"
+#include "support.hpp"
+
+namespace raycode {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_file(const fs::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+void write_gzip(const fs::path& p, const std::string& bytes) {
+  gzFile f = gzopen(p.string().c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(gzwrite(f, bytes.data(), unsigned(bytes.size())), int(bytes.size()));
+  ASSERT_EQ(gzclose(f), Z_OK);
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// `f` throws raycode::Error whose one-line message contains every one of `words`.
+void expect_error(const std::function<void()>& f, std::vector<std::string> words, const std::string& what) {
+  try {
+    f();
+    ADD_FAILURE() << what << ": no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << what << ": message is not one line: " << m;
+    for (const std::string& w : words) EXPECT_NE(m.find(w), std::string::npos) << what << ": '" << w << "' not in: " << m;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << what << ": not a raycode::Error: " << e.what();
+  }
+}
+
+uint64_t scene_hash(const Scene& s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const unsigned char* p = reinterpret_cast<const unsigned char*>(s.triangles.data());
+  for (size_t i = 0; i < s.triangles.size() * sizeof(Triangle); ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+bool same_vertices(const Triangle& t, Vec3f a, Vec3f b, Vec3f c) { return t.v0 == a && t.v1 == b && t.v2 == c; }
+
+bool is_one_of(Vec3f v, const std::vector<Vec3f>& set) {
+  for (Vec3f s : set)
+    if (v == s) return true;
+  return false;
+}
+
+std::string base64(const std::string& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8 | uint8_t(in[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) out += k[(v >> s) & 63];
+  }
+  if (i + 1 == in.size()) {
+    const uint32_t v = uint32_t(uint8_t(in[i])) << 16;
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == in.size()) {
+    const uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8;
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += k[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+// A glTF 2.0 file with one triangle (0,0,0) (1,0,0) (0,1,0) in an embedded base64 buffer,
+// under a node translated by (10, 20, 30).
+std::string tiny_gltf() {
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const uint16_t idx[3] = {0, 1, 2};
+  std::string buf(reinterpret_cast<const char*>(pos), sizeof pos);
+  buf.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  buf.append(2, '\0');  // pad to 4 bytes
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+"nodes":[{"mesh":0,"translation":[10,20,30]}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"mode":4}]}],
+"buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,)" +
+         base64(buf) + R"("}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}]})";
+}
+
+// ---- loaders ----------------------------------------------------------------------------
+
+TEST(SceneFiles, ObjQuadTriangulatesInFileOrder) {
+  const fs::path dir = test::temp_dir("scene-obj");
+  write_file(dir / "a.obj",
+             "# a triangle, a quad, a triangle\n"
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+             "v 0 0 5\nv 2 0 5\nv 2 3 5\nv 0 3 5\n"
+             "v 7 7 7\nv 8 7 7\nv 7 8 7\n"
+             "f 1 2 3\nf 4 5 6 7\nf 8 9 10\n");
+  const Scene s = load_scene((dir / "a.obj").string());
+  EXPECT_EQ(s.name, (dir / "a.obj").string());
+  ASSERT_EQ(s.triangles.size(), 4u);
+  EXPECT_TRUE(same_vertices(s.triangles[0], {0, 0, 0}, {1, 0, 0}, {0, 1, 0}));
+  EXPECT_TRUE(same_vertices(s.triangles[3], {7, 7, 7}, {8, 7, 7}, {7, 8, 7}));
+  // The quad became triangles 1 and 2: made of its corners and covering its area (6).
+  const std::vector<Vec3f> quad = {{0, 0, 5}, {2, 0, 5}, {2, 3, 5}, {0, 3, 5}};
+  for (int i : {1, 2})
+    for (Vec3f v : {s.triangles[i].v0, s.triangles[i].v1, s.triangles[i].v2}) EXPECT_TRUE(is_one_of(v, quad));
+  EXPECT_FLOAT_EQ(s.triangles[1].area() + s.triangles[2].area(), 6.f);
+  const Box3f b = s.bounds();
+  EXPECT_TRUE(b.lo == Vec3f(0, 0, 0) && b.hi == Vec3f(8, 8, 7));
+}
+
+TEST(SceneFiles, ObjWithMissingMaterialLibraryLoads) {
+  const fs::path dir = test::temp_dir("scene-mtl");
+  write_file(dir / "m.obj", "mtllib nowhere.mtl\nusemtl stone\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_EQ(load_scene((dir / "m.obj").string()).triangles.size(), 1u);
+  write_gzip(dir / "m.obj.gz", read_file(dir / "m.obj"));
+  EXPECT_EQ(load_scene((dir / "m.obj.gz").string()).triangles.size(), 1u);
+}
+
+const char* kPlyHeader =
+    "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+
+void check_ply_scene(const Scene& s) {
+  ASSERT_EQ(s.triangles.size(), 3u);  // a triangle, then a quad as two
+  EXPECT_TRUE(same_vertices(s.triangles[0], {0, 0, 0}, {1.5f, 0, 0}, {0, 2, 0}));
+  EXPECT_FLOAT_EQ(s.triangles[1].area() + s.triangles[2].area(), 3.f);
+}
+
+TEST(SceneFiles, PlyAscii) {
+  const fs::path dir = test::temp_dir("scene-ply");
+  write_file(dir / "a.ply", std::string("ply\nformat ascii 1.0\n") + kPlyHeader +
+                                "0 0 0\n1.5 0 0\n0 2 0\n1.5 2 0\n3 0 1 2\n4 0 1 3 2\n");
+  check_ply_scene(load_scene((dir / "a.ply").string()));
+}
+
+TEST(SceneFiles, PlyBinary) {
+  const fs::path dir = test::temp_dir("scene-plyb");
+  std::string s = std::string("ply\nformat binary_little_endian 1.0\n") + kPlyHeader;
+  const float v[12] = {0, 0, 0, 1.5f, 0, 0, 0, 2, 0, 1.5f, 2, 0};
+  s.append(reinterpret_cast<const char*>(v), sizeof v);
+  auto face = [&](std::vector<int32_t> ids) {
+    s += char(ids.size());
+    s.append(reinterpret_cast<const char*>(ids.data()), ids.size() * 4);
+  };
+  face({0, 1, 2});
+  face({0, 1, 3, 2});
+  write_file(dir / "b.ply", s);
+  check_ply_scene(load_scene((dir / "b.ply").string()));
+  // The same file cut short is an error, not a smaller scene.
+  write_file(dir / "cut.ply", s.substr(0, s.size() - 9));
+  expect_error([&] { load_scene((dir / "cut.ply").string()); }, {"cut.ply"}, "truncated binary PLY");
+}
+
+TEST(SceneFiles, GltfEmbeddedBufferWithNodeTransform) {
+  const fs::path dir = test::temp_dir("scene-gltf");
+  write_file(dir / "t.gltf", tiny_gltf());
+  write_gzip(dir / "t.gltf.gz", tiny_gltf());
+  for (const char* f : {"t.gltf", "t.gltf.gz"}) {
+    const Scene s = load_scene((dir / f).string());
+    ASSERT_EQ(s.triangles.size(), 1u) << f;
+    EXPECT_TRUE(same_vertices(s.triangles[0], {10, 20, 30}, {11, 20, 30}, {10, 21, 30})) << f;
+  }
+}
+
+TEST(SceneFiles, GzipGivesTheSameTrianglesAsThePlainFile) {
+  const fs::path dir = test::temp_dir("scene-gz");
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.25 0.5 2\nf 1 2 3 4\nf 1 2 5\n";
+  write_file(dir / "q.obj", obj);
+  write_gzip(dir / "q.obj.gz", obj);
+  const Scene a = load_scene((dir / "q.obj").string()), b = load_scene((dir / "q.obj.gz").string());
+  ASSERT_EQ(a.triangles.size(), 3u);
+  EXPECT_EQ(scene_hash(a), scene_hash(b));
+}
+
+// ---- bad input ----------------------------------------------------------------------------
+
+TEST(SceneErrors, BadFilesGiveOneLineErrorsNamingTheProblem) {
+  const fs::path dir = test::temp_dir("scene-bad");
+  auto load = [&](const std::string& f) { return [&dir, f] { load_scene((dir / f).string()); }; };
+  expect_error(load("missing.obj"), {"missing.obj", "no such file"}, "missing");
+  write_file(dir / "empty.obj", "");
+  expect_error(load("empty.obj"), {"empty.obj", "empty"}, "empty");
+  std::string junk;
+  uint32_t x = 12345;
+  for (int i = 0; i < 4096; ++i) junk += char((x = x * 1664525u + 1013904223u) >> 24);
+  for (const char* f : {"junk.obj", "junk.ply", "junk.gltf", "junk.glb", "junk.fbx"}) {
+    write_file(dir / f, junk);
+    expect_error(load(f), {f}, std::string("garbage ") + f);
+  }
+  write_file(dir / "junk.obj", junk);
+  expect_error(load("junk.obj"), {"garbage"}, "garbage obj");
+  write_file(dir / "junk.ply", junk);
+  expect_error(load("junk.ply"), {"cannot parse"}, "garbage ply");
+  // A gzip stream cut short, and a ".gz" that is not gzip at all.
+  std::string big;
+  for (int i = 0; i < 2000; ++i) big += "v " + std::to_string(i) + " 1 2\n";
+  write_gzip(dir / "whole.obj.gz", big);
+  const std::string gz = read_file(dir / "whole.obj.gz");
+  write_file(dir / "cut.obj.gz", gz.substr(0, gz.size() / 2));
+  expect_error(load("cut.obj.gz"), {"cut.obj.gz", "truncated"}, "truncated gz");
+  write_file(dir / "plain.obj.gz", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  expect_error(load("plain.obj.gz"), {"plain.obj.gz", "gzip"}, "not gzip");
+  write_gzip(dir / "nothing.obj.gz", "");
+  expect_error(load("nothing.obj.gz"), {"nothing.obj.gz", "empty"}, "empty gz");
+  // Non-finite vertices: the first bad triangle is named.
+  write_file(dir / "nan.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 0\nf 1 2 3\nf 1 2 4\n");
+  expect_error(load("nan.obj"), {"nan.obj", "triangle 1", "NaN"}, "NaN vertex");
+  write_file(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+  expect_error(load("inf.obj"), {"inf.obj", "triangle 0", "infinite"}, "inf vertex");
+  // Only points and lines: nothing to trace.
+  write_file(dir / "lines.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1\nl 1 2\nl 2 3 1\n");
+  expect_error(load("lines.obj"), {"no triangles in", "lines.obj"}, "points and lines");
+  write_file(dir / "text.obj", "hello\nthis is not a mesh\n");
+  expect_error(load("text.obj"), {"no triangles in", "text.obj"}, "text without geometry");
+  write_file(dir / "oob.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
+  expect_error(load("oob.obj"), {"oob.obj"}, "face index out of range");
+  fs::create_directories(dir / "folder.obj");
+  expect_error(load("folder.obj"), {"folder.obj", "not a regular file"}, "a folder");
+  expect_error([] { load_scene(""); }, {"empty scene"}, "empty spec");
+}
+
+TEST(SceneErrors, CheckSceneNamesTheFirstBadTriangle) {
+  Scene s = make_procedural_scene("soup", 100);
+  EXPECT_NO_THROW(check_scene(s));
+  s.triangles[42].v1.y = INFINITY;
+  s.triangles[57].v0.x = NAN;
+  expect_error([&] { check_scene(s); }, {"triangle 42"}, "check_scene");
+}
+
+// ---- binary cache -------------------------------------------------------------------------
+
+TEST(SceneCache, RoundTripIsBitExact) {
+  const fs::path dir = test::temp_dir("scene-bin");
+  Scene s = make_procedural_scene("soup", 1000);
+  s.triangles[3].v0.x = -0.f;  // bits, not values, must survive
+  write_scene_binary(s, dir / "s.rcscene");
+  const Scene r = read_scene_binary(dir / "s.rcscene");
+  ASSERT_EQ(r.triangles.size(), s.triangles.size());
+  EXPECT_EQ(std::memcmp(r.triangles.data(), s.triangles.data(), s.triangles.size() * sizeof(Triangle)), 0);
+  EXPECT_EQ(read_file(dir / "s.rcscene").substr(0, 8), "RCSCENE1");
+  // An empty scene is a valid file too.
+  write_scene_binary(Scene{}, dir / "e.rcscene");
+  EXPECT_TRUE(read_scene_binary(dir / "e.rcscene").triangles.empty());
+  // No temporary files are left behind.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2);
+}
+
+TEST(SceneCache, DamagedFilesAreRejected) {
+  const fs::path dir = test::temp_dir("scene-bin-bad");
+  write_scene_binary(make_procedural_scene("soup", 500), dir / "good.rcscene");
+  const std::string good = read_file(dir / "good.rcscene");
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  write_file(dir / "flipped.rcscene", flipped);
+  expect_error([&] { read_scene_binary(dir / "flipped.rcscene"); }, {"flipped.rcscene", "checksum"}, "corrupted");
+  write_file(dir / "cut.rcscene", good.substr(0, good.size() - 36));
+  expect_error([&] { read_scene_binary(dir / "cut.rcscene"); }, {"cut.rcscene", "truncated"}, "truncated");
+  write_file(dir / "head.rcscene", good.substr(0, 20));
+  expect_error([&] { read_scene_binary(dir / "head.rcscene"); }, {"truncated"}, "header only");
+  std::string magic = good;
+  magic[0] = 'X';
+  write_file(dir / "magic.rcscene", magic);
+  expect_error([&] { read_scene_binary(dir / "magic.rcscene"); }, {"magic"}, "bad magic");
+  expect_error([&] { read_scene_binary(dir / "none.rcscene"); }, {"none.rcscene"}, "missing");
+}
+
+TEST(SceneCache, LoadSceneUsesAndRefreshesTheCache) {
+  const fs::path dir = test::temp_dir("scene-cache");
+  const fs::path cache = dir / "cache";
+  const std::string obj = (dir / "m.obj").string();
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  const Scene a = load_scene(obj, cache);
+  auto cache_files = [&] {
+    std::vector<fs::path> v;
+    for (const auto& e : fs::directory_iterator(cache)) v.push_back(e.path());
+    return v;
+  };
+  ASSERT_EQ(cache_files().size(), 1u);
+  const fs::path entry = cache_files()[0];
+  EXPECT_EQ(read_scene_binary(entry).triangles.size(), 2u);
+  // A cache hit gives the same triangles and name (the spec, not the cache file).
+  const Scene b = load_scene(obj, cache);
+  EXPECT_EQ(b.name, obj);
+  EXPECT_EQ(scene_hash(a), scene_hash(b));
+  // The cache is what is read: a (valid) entry with other triangles is returned as is.
+  write_scene_binary(make_procedural_scene("soup", 7), entry);
+  EXPECT_EQ(load_scene(obj, cache).triangles.size(), 7u);
+  // A damaged entry is rebuilt from the source.
+  write_file(entry, "RCSCENE1 but nothing valid after it");
+  EXPECT_EQ(scene_hash(load_scene(obj, cache)), scene_hash(a));
+  EXPECT_NO_THROW(read_scene_binary(entry));
+  // A changed source (another size) gets another key: never the stale triangles.
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n");
+  EXPECT_EQ(load_scene(obj, cache).triangles.size(), 1u);
+  EXPECT_EQ(cache_files().size(), 2u);
+  // Errors are the loader's, cache or not.
+  expect_error([&] { load_scene((dir / "gone.obj").string(), cache); }, {"gone.obj", "no such file"}, "missing");
+}
+
+// ---- procedural scenes --------------------------------------------------------------------
+
+TEST(SceneProcedural, NamesAndSpecErrors) {
+  EXPECT_EQ(procedural_scene_names(), (std::vector<std::string>{"atrium", "soup", "spheres", "terrain"}));
+  EXPECT_EQ(std::string(kDefaultScene), "proc:atrium");
+  expect_error([] { load_scene("proc:teapot"); }, {"teapot", "atrium", "soup", "spheres", "terrain"}, "unknown name");
+  expect_error([] { make_procedural_scene("teapot"); }, {"teapot", "atrium"}, "unknown name (direct)");
+  expect_error([] { load_scene("proc:atrium:abc"); }, {"proc:atrium:abc", "positive integer"}, "non-numeric size");
+  expect_error([] { load_scene("proc:atrium:"); }, {"positive integer"}, "empty size");
+  expect_error([] { load_scene("proc:soup:-5"); }, {"positive integer"}, "negative size");
+  expect_error([] { load_scene("proc:soup:99999999999999"); }, {"too large"}, "huge size");
+  expect_error([] { make_procedural_scene("terrain", 50'000'001); }, {"too large"}, "over the limit");
+  EXPECT_EQ(load_scene("proc:soup:123").name, "proc:soup:123");
+}
+
+TEST(SceneProcedural, DeterministicFiniteAndSized) {
+  const std::pair<const char*, uint32_t> defaults[] = {
+      {"atrium", 70'000}, {"soup", 10'000}, {"spheres", 50'000}, {"terrain", 65'000}};
+  for (auto [name, def] : defaults) {
+    SCOPED_TRACE(name);
+    const Scene a = load_scene(std::string("proc:") + name), b = make_procedural_scene(name, 0);
+    EXPECT_EQ(scene_hash(a), scene_hash(b)) << "not deterministic";
+    EXPECT_GE(a.triangles.size(), def / 2);
+    EXPECT_LE(a.triangles.size(), def * 2);
+    EXPECT_NO_THROW(check_scene(a));
+    EXPECT_FALSE(a.bounds().is_empty());
+    for (uint32_t size : {2'000u, 30'000u}) {
+      const Scene s = make_procedural_scene(name, size);
+      EXPECT_GE(s.triangles.size(), size / 2) << size;
+      EXPECT_LE(s.triangles.size(), size * 2) << size;
+      EXPECT_NO_THROW(check_scene(s));
+      EXPECT_EQ(scene_hash(s), scene_hash(make_procedural_scene(name, size)));
+      double area = 0;
+      for (const Triangle& t : s.triangles) area += t.area();
+      EXPECT_GT(area, 0.0);
+    }
+  }
+  EXPECT_EQ(make_procedural_scene("soup", 12'345).triangles.size(), 12'345u);
+}
+
+// First hit of a ray against every triangle (no acceleration structure needed here).
+Hit brute_hit(const Scene& s, Ray r) {
+  const WatertightRay w = make_watertight_ray(r);
+  Hit best;
+  for (size_t i = 0; i < s.triangles.size(); ++i) {
+    const TriangleHit h = intersect_triangle(s.triangles[i], w, r.tmin, best.t);
+    if (h.hit) best = {h.t, uint32_t(i), h.u, h.v};
+  }
+  return best;
+}
+
+TEST(SceneProcedural, AtriumIsAnInteriorAroundAnOpenCourtyard) {
+  const Scene s = make_procedural_scene("atrium");
+  const Box3f b = s.bounds();
+  EXPECT_NEAR(b.extent().x, 36.f, 1.f);
+  EXPECT_NEAR(b.extent().y, 16.f, 1.f);
+  EXPECT_NEAR(b.extent().z, 16.f, 1.f);
+  const Vec3f c = b.center();
+  // The centre is in free space: straight up it escapes through the roof opening ...
+  EXPECT_FALSE(brute_hit(s, {c, 0.f, {0, 1, 0}, INFINITY}).is_hit());
+  EXPECT_FALSE(brute_hit(s, {c, 0.f, {0.2f, 1, 0.1f}, INFINITY}).is_hit());
+  // ... straight down it meets the floor, and sideways it is enclosed.
+  const Hit down = brute_hit(s, {c, 0.f, {0, -1, 0}, INFINITY});
+  ASSERT_TRUE(down.is_hit());
+  EXPECT_NEAR(down.t, c.y - b.lo.y, 1e-3f * b.extent().y);
+  for (Vec3f d : {Vec3f{1, 0, 0}, Vec3f{-1, 0, 0}, Vec3f{0, 0, 1}, Vec3f{0, 0, -1}, Vec3f{1, -0.1f, 1}})
+    EXPECT_TRUE(brute_hit(s, {c, 0.f, d, INFINITY}).is_hit());
+  // From the default camera region (inside, near one end, looking along the long axis) the
+  // view is blocked by geometry (it is an interior, not an open scene).
+  const Vec3f eye{b.lo.x + 0.1f * b.extent().x, b.lo.y + 0.15f * b.extent().y, c.z};
+  EXPECT_TRUE(brute_hit(s, {eye, 0.f, {1, 0, 0}, INFINITY}).is_hit());
+}
+
+// ---- shared benchmark scenes --------------------------------------------------------------
+
+TEST(SceneShared, Sponza) {
+  const fs::path p = test::shared_scene("dabrovic_sponza.obj.gz");
+  if (p.empty()) GTEST_SKIP() << "dabrovic_sponza.obj.gz not in ../shared/scenes";
+  const Scene s = load_scene(p.string());
+  EXPECT_EQ(s.triangles.size(), 66'454u);
+  const Box3f b = s.bounds();
+  EXPECT_NEAR(b.lo.x, -17.40f, 0.01f);
+  EXPECT_NEAR(b.lo.y, -0.91f, 0.01f);
+  EXPECT_NEAR(b.lo.z, -7.80f, 0.01f);
+  EXPECT_NEAR(b.hi.x, 17.42f, 0.01f);
+  EXPECT_NEAR(b.hi.y, 15.65f, 0.01f);
+  EXPECT_NEAR(b.hi.z, 7.80f, 0.01f);
+  // Through the cache: the same triangles, bit for bit.
+  const fs::path cache = test::temp_dir("scene-sponza-cache");
+  const Scene c1 = load_scene(p.string(), cache), c2 = load_scene(p.string(), cache);
+  EXPECT_EQ(scene_hash(c1), scene_hash(s));
+  EXPECT_EQ(scene_hash(c2), scene_hash(s));
+}
+
+TEST(SceneShared, Bunny) {
+  const fs::path p = test::shared_scene("stanford_bunny_bun_zipper.ply.gz");
+  if (p.empty()) GTEST_SKIP() << "stanford_bunny_bun_zipper.ply.gz not in ../shared/scenes";
+  const Scene s = load_scene(p.string());
+  EXPECT_EQ(s.triangles.size(), 69'451u);
+  const Box3f b = s.bounds();
+  EXPECT_NEAR(b.lo.x, -0.0947f, 1e-4f);
+  EXPECT_NEAR(b.hi.y, 0.1873f, 1e-4f);
+}
+
+}  // namespace
+}  // namespace raycode
