@@ -55,9 +55,11 @@ file(GLOB RAYCODE_CUDA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cud
 if(RAYCODE_HAVE_CUDA AND RAYCODE_CUDA_SOURCES)
   find_package(CUDAToolkit REQUIRED)
   add_library(raycode_cuda STATIC ${RAYCODE_CUDA_SOURCES})
-  set_target_properties(raycode_cuda PROPERTIES CUDA_STANDARD 20 CUDA_SEPARABLE_COMPILATION OFF)
+  # Device code is C++17 (CMake 3.25 cannot ask nvcc 13 for C++20); the shared headers keep to it.
+  set_target_properties(raycode_cuda PROPERTIES CUDA_STANDARD 17 CUDA_SEPARABLE_COMPILATION OFF)
   target_include_directories(raycode_cuda PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_compile_options(raycode_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr>)
+  # --fmad=false: no contraction into FMA, so the GPU computes bit for bit what the CPU does.
+  target_compile_options(raycode_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --fmad=false>)
   target_link_libraries(raycode_cuda PUBLIC CUDA::cudart)
   target_compile_definitions(raycode PUBLIC RAYCODE_HAVE_CUDA=1)
   target_link_libraries(raycode PUBLIC raycode_cuda)

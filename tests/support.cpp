@@ -145,10 +145,21 @@ std::vector<Ray> test_rays(const Scene& scene, uint32_t count, uint64_t seed) {
   return rays;
 }
 
+std::vector<Hit> brute_hits(const Accel& accel, const std::vector<Ray>& rays) {
+  std::vector<Hit> ref(rays.size());
+  trace(accel, rays, ref, {.method = Method::Brute, .mode = HitMode::Closest, .threads = 0});
+  return ref;
+}
+
 size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays, Method method,
                           HitMode mode, const std::string& context) {
-  std::vector<Hit> ref(rays.size()), got(rays.size());
-  trace(accel, rays, ref, {.method = Method::Brute, .mode = HitMode::Closest, .threads = 1});
+  return compare_with_brute(accel, rays, brute_hits(accel, rays), method, mode, context);
+}
+
+size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays,
+                          const std::vector<Hit>& ref, Method method, HitMode mode,
+                          const std::string& context) {
+  std::vector<Hit> got(rays.size());
   trace(accel, rays, got, {.method = method, .mode = mode, .threads = 1});
   size_t bad = 0;
   for (size_t i = 0; i < rays.size(); ++i) {

@@ -30,6 +30,11 @@ std::vector<Ray> test_rays(const Scene& scene, uint32_t count, uint64_t seed = 7
 // Returns the number of disagreements (and reports the first few through gtest).
 size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays, Method method,
                           HitMode mode, const std::string& context);
+// The same against brute's closest hits traced once by the caller (brute_hits(accel, rays)).
+size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays,
+                          const std::vector<Hit>& brute, Method method, HitMode mode,
+                          const std::string& context);
+std::vector<Hit> brute_hits(const Accel& accel, const std::vector<Ray>& rays);
 
 // A file of ../shared/scenes, or an empty path when the folder or file is absent.
 std::filesystem::path shared_scene(const std::string& file);

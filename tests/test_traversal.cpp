@@ -11,9 +11,10 @@ TEST(Traversal, EveryBuilderAndMethodMatchesBrute) {
     const std::vector<Ray> rays = test::test_rays(ns.scene, 3000);
     for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
       const Accel accel = build_accel(ns.scene, b);
+      const std::vector<Hit> brute = test::brute_hits(accel, rays);
       for (Method m : all_methods())
         for (HitMode mode : {HitMode::Closest, HitMode::Any})
-          EXPECT_EQ(test::compare_with_brute(accel, rays, m, mode,
+          EXPECT_EQ(test::compare_with_brute(accel, rays, brute, m, mode,
                                              ns.name + "/" + std::string(builder_id(b))),
                     0u);
     }

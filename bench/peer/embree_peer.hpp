@@ -18,6 +18,7 @@ class EmbreeScene {
   double build_ms() const;
   // rtcIntersect1 (closest) or rtcOccluded1 (any: t and prim left as a miss unless occluded;
   // an occluded ray gets t = tmin, prim = 0).
+  // threads: 0 = all cores; tbb::parallel_for over rays, one call per ray.
   void trace(std::span<const Ray> rays, std::span<Hit> hits, bool any_hit, unsigned threads) const;
 
  private:

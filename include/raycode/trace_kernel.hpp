@@ -11,7 +11,12 @@
 #include "raycode/layout/skip_node.hpp"
 #include "raycode/method.hpp"
 #include "raycode/traverse/brute.hpp"
+#include "raycode/traverse/hapala.hpp"
+#include "raycode/traverse/raycode.hpp"
+#include "raycode/traverse/skip.hpp"
+#include "raycode/traverse/stack_axis.hpp"
 #include "raycode/traverse/stack_dist.hpp"
+#include "raycode/traverse/stack_naive.hpp"
 #include "raycode/traverse/tags.hpp"
 
 namespace raycode {
@@ -44,6 +49,24 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     traverse_stack_dist<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
   }
   // RAYCODE-METHODS: the stackless and naive-order methods are dispatched here.
+  else if constexpr (M == Method::StackAxis) {
+    traverse_stack_axis<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::StackNaive) {
+    traverse_stack_naive<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, FixedOrder{});
+  } else if constexpr (M == Method::StackRandom) {
+    traverse_stack_naive<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr,
+                                  RandomOrder(v.seed, ray_index));
+  } else if constexpr (M == Method::SkipFixed) {
+    traverse_skip<HitKind>(v.skip_fixed, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::SkipRandom) {
+    traverse_skip<HitKind>(v.skip_random, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::RaycodeAxis) {
+    traverse_raycode<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::RaycodeGeo) {
+    traverse_raycode<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::Hapala) {
+    traverse_hapala<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
+  }
 }
 
 }  // namespace raycode

@@ -8,12 +8,29 @@ namespace raycode {
 
 // Spatial-split BVH (Stich, Friedrich, Dietrich, "Spatial Splits in Bounding Volume
 // Hierarchies", HPG 2009). Implemented in src/sbvh.cpp.
+//
+// Each node tries the binned SAH object split (centroid bins, sah.bins) and, when the children
+// of the best object split overlap by more than alpha · A(root), a spatial split: the node box is
+// cut into spatial_bins slabs per axis, each reference's triangle (clipped to its reference box)
+// is clipped against the slab planes to get the exact chopped boxes, and the plane with the best
+// SAH wins; references straddling it are then unsplit (kept on one side) where that is cheaper.
+// Leaves: N <= sah.min_leaf_refs, or C_int·N <= the best split cost and N <= sah.max_leaf_refs;
+// costs are the true SAH (C_trav + C_int·(A_L·N_L + A_R·N_R) / A).
+// The total references never exceed ref_budget × triangles: the free room is handed down to the
+// children in proportion to their reference counts, so the tree does not depend on the thread
+// count (sah.threads, 0 = all cores); the same input always gives the same tree.
+// BinaryTree::ref_boxes holds the chopped box of each reference; peak_bytes the builder's peak
+// working memory.
 struct SbvhConfig {
-  SahConfig sah{};              // object-split binning, leaf sizes, costs, threads
+  // Object-split binning, leaf sizes, costs, threads. The defaults (32 bins, leaves up to 16
+  // references) are the ones that meet the Sponza / Conference SAH targets of issue 4.
+  SahConfig sah{.bins = 32, .min_leaf_refs = 1, .max_leaf_refs = 16, .costs = {}, .threads = 0};
   uint32_t spatial_bins = 32;
-  float alpha = 1e-5f;          // try spatial splits when overlap area > alpha · A(root)
-  float ref_budget = 2.f;       // at most ref_budget × triangles references in all
+  float alpha = 1e-5f;     // try spatial splits when overlap area > alpha · A(root)
+  float ref_budget = 2.f;  // at most ref_budget × triangles references in all (>= 1)
 };
+// Throws Error on bad configuration (bins outside [2, 256], ref_budget < 1, negative alpha) or
+// non-finite vertices.
 BinaryTree build_sbvh(std::span<const Triangle> triangles, const SbvhConfig& config = {});
 
 }  // namespace raycode

@@ -67,7 +67,11 @@ RAYCODE_HD inline TriangleHit intersect_triangle(const Triangle& tri, const Wate
   const float ts = t_scaled * sgn, ds = det * sgn;
   if (!(ts >= tmin * ds) || !(ts <= tmax * ds)) return miss;  // NaN never hits
   const float rcp = 1.f / det;
-  return {t_scaled * rcp, v * rcp, w * rcp, true};
+  const float t = t_scaled * rcp;
+  // The division may round t just outside [tmin, tmax] although t·det passed: a hit beyond
+  // the closest one so far would then replace it, so check the value returned.
+  if (!(t >= tmin && t <= tmax)) return miss;
+  return {t, v * rcp, w * rcp, true};
 }
 
 }  // namespace raycode

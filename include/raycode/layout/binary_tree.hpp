@@ -27,6 +27,7 @@ struct BinaryTree {
   std::vector<BinaryNode> nodes;
   std::vector<uint32_t> refs;
   std::vector<Box3f> ref_boxes;  // optional (SBVH): the clipped box of each reference
+  uint64_t peak_bytes = 0;       // optional: the builder's peak working memory (0 = not reported)
   bool empty() const { return nodes.empty(); }
 };
 

@@ -25,11 +25,26 @@ struct RayCodeNode {
   RAYCODE_HD constexpr uint32_t parent() const { return link & 0x00FFFFFFu; }
   RAYCODE_HD constexpr uint32_t mask() const { return link >> 24; }   // inner nodes
   RAYCODE_HD constexpr uint32_t count() const { return link >> 24; }  // leaves
+  // Index of the child visited first by rays of octant `code`: child(k) + ((mask(k) >> c) & 1)
+  // (seed §1.5: the swap bit added to the child index, no branch). Inner nodes only.
+  RAYCODE_HD constexpr uint32_t first_child(uint32_t code) const {
+    return first() + ((link >> (24 + code)) & 1u);
+  }
 };
 static_assert(sizeof(RayCodeNode) == 32, "the ray-code node is the size of the standard node");
 
 inline constexpr uint32_t kRayCodeNoParent = 0x00FFFFFFu;
 inline constexpr uint32_t kRayCodeMaxNodes = 0x00FFFFFFu;  // parent field must fit in 24 bits
+inline constexpr uint32_t kRayCodeMaxRefs = 0x80000000u;   // first ref must fit in 31 bits
+
+// The seed's per-node table for a node split along `axis` (§1.5): bit c is set when the
+// direction component along the split axis is negative in octant c, i.e. bit c = (c >> axis) & 1:
+// X → 10101010 = 0xAA, Y → 11001100 = 0xCC, Z → 11110000 = 0xF0.
+RAYCODE_HD constexpr uint32_t raycode_axis_mask(uint32_t axis) {
+  return axis == 0 ? 0xAAu : (axis == 1 ? 0xCCu : 0xF0u);
+}
+static_assert(raycode_axis_mask(0) == 0b10101010u && raycode_axis_mask(1) == 0b11001100u &&
+              raycode_axis_mask(2) == 0b11110000u);
 
 struct RayCodeView {
   const RayCodeNode* nodes = nullptr;

@@ -18,6 +18,8 @@ struct SkipNode {
   uint32_t count;
 
   RAYCODE_HD constexpr bool is_leaf() const { return count != 0; }
+  // The node that follows node k's subtree: the skip index of an inner node, k + 1 for a leaf.
+  RAYCODE_HD constexpr uint32_t skip(uint32_t k) const { return count != 0 ? k + 1 : index; }
 };
 static_assert(sizeof(SkipNode) == 32, "the skip node is the size of the standard node");
 

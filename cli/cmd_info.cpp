@@ -1,0 +1,87 @@
+// raycode info SCENE [--builder sah|median|sbvh|all] [--epo] [--json FILE]
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "common.hpp"
+#include "raycode/core/error.hpp"
+
+namespace raycode::cli {
+namespace {
+
+struct InfoArgs {
+  std::string scene = kDefaultScene;
+  std::string builder = "sah";
+  bool epo = false;
+  std::string json;
+};
+
+// The layouts of an accel, named by the methods that traverse them.
+struct LayoutName {
+  const char* name;
+  Method method;
+};
+constexpr LayoutName kLayouts[] = {{"bvh32 (stack-*)", Method::StackDist},
+                                   {"skip-fixed", Method::SkipFixed},
+                                   {"skip-random", Method::SkipRandom},
+                                   {"raycode-axis (hapala)", Method::RaycodeAxis},
+                                   {"raycode-geo", Method::RaycodeGeo}};
+
+int run_info(const InfoArgs& a) {
+  std::vector<Builder> builders;
+  if (a.builder == "all") builders = {Builder::Sah, Builder::Median, Builder::Sbvh};
+  else builders = {parse_builder(a.builder)};
+  const Scene scene = load_scene_cli(a.scene);
+  const Box3f b = scene.bounds();
+  fmt::print("scene      {}\n", scene.name);
+  fmt::print("triangles  {}\n", scene.triangles.size());
+  if (b.is_empty()) fmt::print("bounds     empty\n");
+  else fmt::print("bounds     ({:g}, {:g}, {:g}) .. ({:g}, {:g}, {:g})\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  nlohmann::json j = {{"scene", scene.name}, {"triangles", scene.triangles.size()}};
+  if (!b.is_empty()) j["bounds"] = {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
+  j["builders"] = nlohmann::json::array();
+  fmt::print("\n{:<8} {:>10} {:>9} {:>9} {:>6} {:>9} {:>10}{}\n", "builder", "build ms", "nodes", "leaves",
+             "depth", "refs", "SAH cost", a.epo ? fmt::format(" {:>9}", "EPO") : "");
+  std::vector<std::pair<Builder, Accel>> accels;
+  for (Builder bd : builders) {
+    Accel acc = build_accel_cli(scene, bd, a.epo);
+    const TreeStats& s = acc.stats;
+    fmt::print("{:<8} {:>10.1f} {:>9} {:>9} {:>6} {:>9} {:>10.3f}{}\n", builder_id(bd), s.build_ms, s.nodes,
+               s.leaves, s.depth, s.refs, s.sah_cost, a.epo ? fmt::format(" {:>9.3f}", s.epo) : "");
+    nlohmann::json jb = {{"builder", builder_id(bd)}, {"build_ms", s.build_ms}, {"nodes", s.nodes},
+                         {"leaves", s.leaves},       {"depth", s.depth},       {"refs", s.refs},
+                         {"max_leaf_refs", s.max_leaf_refs}, {"sah_cost", s.sah_cost}};
+    if (a.epo) jb["epo"] = s.epo;
+    jb["layout_bytes"] = nlohmann::json::object();
+    for (const LayoutName& l : kLayouts) jb["layout_bytes"][l.name] = acc.layout_bytes(l.method);
+    jb["triangle_bytes"] = acc.ref_tris.size() * sizeof(Triangle) + acc.ref_prims.size() * sizeof(uint32_t);
+    j["builders"].push_back(jb);
+    accels.emplace_back(bd, std::move(acc));
+  }
+  fmt::print("\nbytes per layout (nodes only; + {} B per reference for triangles and prim ids)\n",
+             sizeof(Triangle) + sizeof(uint32_t));
+  fmt::print("{:<22}", "layout");
+  for (const auto& [bd, acc] : accels) fmt::print(" {:>14}", builder_id(bd));
+  fmt::print("\n");
+  for (const LayoutName& l : kLayouts) {
+    fmt::print("{:<22}", l.name);
+    for (const auto& [bd, acc] : accels) fmt::print(" {:>14}", acc.layout_bytes(l.method));
+    fmt::print("\n");
+  }
+  if (!a.json.empty()) write_json_file(a.json, j.dump(2));
+  return 0;
+}
+
+}  // namespace
+
+Command add_info_command(CLI::App& app) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* sub = app.add_subcommand("info", "Scene and BVH statistics per builder");
+  sub->add_option("scene", args->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  sub->add_option("--builder", args->builder, "sah, median, sbvh or all (default sah)");
+  sub->add_flag("--epo", args->epo, "Also compute EPO (a second pass over the tree)");
+  sub->add_option("--json", args->json, "Write the statistics as JSON to this file");
+  return {sub, [args] { return run_info(*args); }};
+}
+
+}  // namespace raycode::cli

@@ -1,0 +1,84 @@
+// raycode rays SCENE --kind KIND --out R.npy [camera / kind options]
+#include <fmt/format.h>
+
+#include "common.hpp"
+#include "progress.hpp"
+#include "raycode/core/error.hpp"
+#include "raycode/npy.hpp"
+#include "raycode/raygen.hpp"
+
+namespace raycode::cli {
+namespace {
+
+struct RaysArgs {
+  std::string scene = kDefaultScene;
+  std::string kind = "primary";
+  std::string out;
+  std::string eye, at, up, dir, origin, light;
+  float fov = 65.f;
+  uint32_t width = 640, height = 480, spp = 1;
+  uint64_t seed = 1;
+  float ao_distance = 0.f;  // 0 = default
+};
+
+int run_rays(const RaysArgs& a) {
+  RayGenOptions o;
+  o.kind = parse_ray_kind(a.kind);
+  o.width = a.width;
+  o.height = a.height;
+  o.spp = a.spp;
+  o.seed = a.seed;
+  if (!a.dir.empty()) o.dir = parse_vec3(a.dir, "--dir");
+  if (!a.origin.empty()) o.origin = parse_vec3(a.origin, "--origin");
+  if (!a.light.empty()) o.light = parse_vec3(a.light, "--light");
+  if (a.ao_distance != 0.f) o.ao_distance = a.ao_distance;
+  const Scene scene = load_scene_cli(a.scene);
+  Camera cam = default_camera(scene.bounds());
+  if (!a.eye.empty()) cam.eye = parse_vec3(a.eye, "--eye");
+  if (!a.at.empty()) cam.at = parse_vec3(a.at, "--at");
+  if (!a.up.empty()) cam.up = parse_vec3(a.up, "--up");
+  cam.fov_deg = a.fov;
+  o.camera = cam;
+  // The secondary kinds trace primary rays through the SAH tree (stack-dist).
+  Accel accel;
+  if (is_secondary(o.kind)) accel = build_accel_cli(scene, Builder::Sah);
+  std::vector<Ray> rays;
+  {
+    Progress p(fmt::format("generating {} rays", a.kind));
+    rays = generate_rays(scene, accel, o);
+  }
+  write_rays_npy(a.out, rays);
+  fmt::print("{} {} rays written to {}", rays.size(), a.kind, a.out);
+  if (is_secondary(o.kind))
+    fmt::print(" (from {} primary rays; misses spawn none)", uint64_t(o.width) * o.height * o.spp);
+  fmt::print("\n");
+  if (o.kind == RayKind::Primary || is_secondary(o.kind))
+    fmt::print("camera eye {:g},{:g},{:g} at {:g},{:g},{:g} up {:g},{:g},{:g} fov {:g}\n", cam.eye.x,
+               cam.eye.y, cam.eye.z, cam.at.x, cam.at.y, cam.at.z, cam.up.x, cam.up.y, cam.up.z, cam.fov_deg);
+  return 0;
+}
+
+}  // namespace
+
+Command add_rays_command(CLI::App& app) {
+  auto a = std::make_shared<RaysArgs>();
+  CLI::App* sub = app.add_subcommand("rays", "Generate a ray set (.npy float32 (N, 8))");
+  sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  sub->add_option("--kind", a->kind, "primary, ao, diffuse, shadow, dir or inside (default primary)");
+  sub->add_option("--out", a->out, "Output rays file (.npy)")->required();
+  sub->add_option("--eye", a->eye, "Camera position x,y,z (default: from the scene bounds)");
+  sub->add_option("--at", a->at, "Camera target x,y,z (default: the bounds' centre)");
+  sub->add_option("--up", a->up, "Camera up x,y,z (default 0,1,0)");
+  sub->add_option("--fov", a->fov, "Vertical field of view in degrees (default 65)");
+  sub->add_option("--width", a->width, "Image / grid width (default 640)");
+  sub->add_option("--height", a->height, "Image / grid height (default 480)");
+  sub->add_option("--spp", a->spp, "primary: samples per pixel, jittered when > 1 (default 1)");
+  sub->add_option("--seed", a->seed, "Seed of every random choice (default 1)");
+  sub->add_option("--dir", a->dir, "dir: the common direction x,y,z (default 0,-1,0)");
+  sub->add_option("--origin", a->origin, "inside: the origin x,y,z (default the bounds' centre)");
+  sub->add_option("--light", a->light, "shadow: point light x,y,z (default above the centre at 90% height)");
+  sub->add_option("--ao-distance", a->ao_distance, "ao: ray length (default 0.1 x the scene diagonal)");
+  return {sub, [a] { return run_rays(*a); }};
+}
+
+}  // namespace raycode::cli

@@ -1,0 +1,108 @@
+// raycode trace --scene S --rays R.npy [--method ID|all|LIST] ... --out H.npy --stats STATS.json
+// With several methods, hits go to one file per method: H.<method>.npy (the --out name with the
+// method id inserted before the extension), and the stats file holds a JSON array of objects
+// (one per method) instead of one object.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "common.hpp"
+#include "raycode/core/error.hpp"
+#include "raycode/npy.hpp"
+#include "raycode/stats.hpp"
+#include "raycode/trace.hpp"
+
+namespace raycode::cli {
+namespace {
+
+struct TraceArgs {
+  std::string scene = kDefaultScene;
+  std::string rays, out, stats;
+  std::string builder = "sah", method = "stack-dist", mode = "closest";
+  uint32_t threads = 0, repeat = 3;
+  uint64_t seed = 1;
+  bool count = false, epo = false;
+};
+
+std::string method_out_path(const std::string& out, Method m) {
+  std::filesystem::path p(out);
+  const std::string ext = p.has_extension() ? p.extension().string() : ".npy";
+  p.replace_extension();
+  return p.string() + "." + std::string(method_id(m)) + ext;
+}
+
+int run_trace(const TraceArgs& a) {
+  const std::vector<Method> methods = parse_cli_methods(a.method);
+  const Builder builder = parse_builder(a.builder);
+  const HitMode mode = parse_hit_mode(a.mode);
+  if (a.repeat == 0) throw Error("--repeat must be at least 1");
+  const std::vector<Ray> rays = read_rays_npy(a.rays);
+  check_rays(rays);
+  const Scene scene = load_scene_cli(a.scene);
+  const Accel accel = build_accel_cli(scene, builder, a.epo);
+  const uint32_t threads = resolve_threads(a.threads);
+  const std::string device = cpu_device_name();
+  nlohmann::json all = nlohmann::json::array();
+  std::vector<Hit> hits(rays.size());
+  for (Method m : methods) {
+    TraceOptions to{.method = m, .mode = mode, .threads = a.threads, .seed = a.seed};
+    RunStats s = accel_run_stats(accel, m, a.epo);
+    s.scene = scene.name;
+    s.mode = std::string(hit_mode_id(mode));
+    s.device = device;
+    s.threads = threads;
+    s.rays = rays.size();
+    s.repeats = a.repeat;
+    s.seconds = best_seconds(a.repeat, [&] { trace(accel, rays, hits, to); },
+                             fmt::format("tracing {}", method_id(m)));
+    if (a.count) {
+      // The counting build runs separately, so the timed runs carry no counters.
+      std::vector<RayCounters> ctr;
+      std::vector<Hit> chits(rays.size());
+      trace(accel, rays, chits, to, &ctr);
+      std::vector<uint32_t> oracle;
+      if (mode == HitMode::Closest) oracle = oracle_counts(accel, rays, chits, a.threads);
+      s.counters = summarize_counters(ctr, oracle);
+    }
+    uint64_t hit_count = 0;
+    for (const Hit& h : hits) hit_count += h.is_hit();
+    std::string counters;
+    if (s.counters)
+      counters = fmt::format("  box {:.1f}  nodes {:.1f}  tri {:.1f}{}", s.counters->box_tests,
+                             s.counters->node_visits, s.counters->tri_tests,
+                             s.counters->box_tests_per_oracle
+                                 ? fmt::format("  box/oracle {:.3f}", *s.counters->box_tests_per_oracle)
+                                 : "");
+    fmt::print("{:<13} {} rays  {} hits  {:.4f} s  {:.3f} Mrays/s ({} threads){}\n", method_id(m),
+               rays.size(), hit_count, s.seconds, s.rays_per_s() * 1e-6, threads, counters);
+    if (!a.out.empty()) write_hits_npy(methods.size() == 1 ? a.out : method_out_path(a.out, m), hits);
+    all.push_back(to_json(s));
+  }
+  if (!a.stats.empty()) write_json_file(a.stats, (methods.size() == 1 ? all[0] : all).dump(2));
+  return 0;
+}
+
+}  // namespace
+
+Command add_trace_command(CLI::App& app) {
+  auto a = std::make_shared<TraceArgs>();
+  CLI::App* sub = app.add_subcommand("trace", "Trace a rays file, write hits and stats");
+  sub->add_option("--scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  sub->add_option("--rays", a->rays, "Rays file (.npy float32 (N, 8))")->required();
+  sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
+  sub->add_option("--method", a->method,
+                  "Method id, a comma-separated list, or all (= every method but brute); "
+                  "several methods write H.<method>.npy each and a JSON array of stats");
+  sub->add_option("--mode", a->mode, "closest or any (default closest)");
+  sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");
+  sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
+  sub->add_option("--seed", a->seed, "stack-random's per-ray order seed (default 1)");
+  sub->add_flag("--count", a->count, "Also run the counting build: per-ray counters and the oracle");
+  sub->add_flag("--epo", a->epo, "Compute the tree's EPO for the stats");
+  sub->add_option("--out", a->out, "Hits file (.npy)");
+  sub->add_option("--stats", a->stats, "Stats JSON file");
+  return {sub, [a] { return run_trace(*a); }};
+}
+
+}  // namespace raycode::cli

@@ -1,0 +1,100 @@
+#include "common.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "progress.hpp"
+#include "raycode/core/error.hpp"
+
+namespace raycode::cli {
+
+std::vector<std::string> split_commas(const std::string& list) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  for (;;) {
+    const size_t end = list.find(',', start);
+    out.push_back(list.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) return out;
+    start = end + 1;
+  }
+}
+
+Vec3f parse_vec3(const std::string& text, const std::string& option) {
+  const std::vector<std::string> parts = split_commas(text);
+  if (parts.size() != 3) throw Error(fmt::format("{}: expected x,y,z, got '{}'", option, text));
+  float v[3];
+  for (int k = 0; k < 3; ++k) {
+    const std::string& p = parts[k];
+    char* end = nullptr;
+    v[k] = std::strtof(p.c_str(), &end);
+    if (p.empty() || end != p.c_str() + p.size() || !std::isfinite(v[k]))
+      throw Error(fmt::format("{}: '{}' is not a finite number", option, p));
+  }
+  return {v[0], v[1], v[2]};
+}
+
+std::vector<Method> parse_cli_methods(const std::string& list) {
+  if (list == "all") {
+    std::vector<Method> v = all_methods();
+    v.erase(std::remove(v.begin(), v.end(), Method::Brute), v.end());
+    return v;
+  }
+  return parse_method_list(list);
+}
+
+std::vector<uint32_t> parse_threads_list(const std::string& list) {
+  std::vector<uint32_t> out;
+  for (const std::string& p : split_commas(list)) {
+    if (p == "all") {
+      out.push_back(0);
+      continue;
+    }
+    uint32_t n = 0;
+    const auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), n);
+    if (ec != std::errc() || ptr != p.data() + p.size() || n == 0)
+      throw Error(fmt::format("--threads-list: '{}' is not a positive thread count or 'all'", p));
+    out.push_back(n);
+  }
+  return out;
+}
+
+Scene load_scene_cli(const std::string& spec) {
+  Progress p(fmt::format("loading {}", spec));
+  return load_scene(spec);
+}
+
+Accel build_accel_cli(const Scene& scene, Builder builder, bool with_epo) {
+  Progress p(fmt::format("building {} BVH", builder_id(builder)));
+  BuildOptions o;
+  o.with_epo = with_epo;
+  return build_accel(scene, builder, o);
+}
+
+double best_seconds(uint32_t repeats, const std::function<void()>& f, const std::string& label) {
+  Progress p(label, uint64_t(repeats) + 1);
+  f();
+  p.advance();
+  double best = std::numeric_limits<double>::infinity();
+  for (uint32_t k = 0; k < std::max(repeats, 1u); ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    p.advance();
+  }
+  return best;
+}
+
+void write_json_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw Error(fmt::format("{}: cannot create file", path));
+  out << text << '\n';
+  out.close();
+  if (!out) throw Error(fmt::format("{}: write error", path));
+}
+
+}  // namespace raycode::cli

@@ -1,0 +1,46 @@
+#pragma once
+// Helpers shared by the subcommands of the raycode CLI.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "raycode/accel.hpp"
+#include "raycode/method.hpp"
+#include "raycode/scene.hpp"
+
+namespace raycode::cli {
+
+// A subcommand: its CLI11 app and what runs when it was chosen (returns the exit code).
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+
+Command add_info_command(CLI::App& app);
+Command add_rays_command(CLI::App& app);
+Command add_trace_command(CLI::App& app);
+Command add_bench_command(CLI::App& app);
+
+// "x,y,z" → Vec3f; throws Error naming the option on anything else.
+Vec3f parse_vec3(const std::string& text, const std::string& option);
+// The CLI's method lists: "all" = every method except brute (O(N) per ray: name it to run it),
+// otherwise comma-separated ids (parse_method's errors).
+std::vector<Method> parse_cli_methods(const std::string& list);
+// Comma-separated thread counts; "all" = 0 (all cores).
+std::vector<uint32_t> parse_threads_list(const std::string& list);
+std::vector<std::string> split_commas(const std::string& list);
+
+// load_scene and build_accel with a progress line for slow ones.
+Scene load_scene_cli(const std::string& spec);
+Accel build_accel_cli(const Scene& scene, Builder builder, bool with_epo = false);
+
+// Runs f once as a warm-up, then `repeats` times; the best wall time in seconds.
+double best_seconds(uint32_t repeats, const std::function<void()>& f, const std::string& label);
+
+void write_json_file(const std::string& path, const std::string& text);
+
+}  // namespace raycode::cli

@@ -1,0 +1,47 @@
+// Thin __global__ wrappers: one thread per ray, the body is trace_ray (trace_kernel.hpp), the
+// same code the CPU batch tracer runs.
+#include <cuda_runtime.h>
+
+#include "raycode/trace_kernel.hpp"
+#include "raycode_cuda_launch.hpp"
+
+namespace raycode {
+
+template <Method M, class HitKind>
+__global__ void trace_kernel(TraceViews v, const Ray* rays, Hit* hits, uint32_t n) {
+  const uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+  if (i >= n) return;
+  Counters<Plain> ctr;
+  Hit h;
+  trace_ray<M, HitKind, Plain>(v, rays[i], i, h, ctr);
+  hits[i] = h;
+}
+
+template <Method M>
+static void launch(bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits, uint32_t n,
+                   cudaStream_t s) {
+  const uint32_t block = 128, grid = (n + block - 1) / block;
+  if (any_hit)
+    trace_kernel<M, AnyHit><<<grid, block, 0, s>>>(v, rays, hits, n);
+  else
+    trace_kernel<M, ClosestHit><<<grid, block, 0, s>>>(v, rays, hits, n);
+}
+
+bool launch_trace(Method m, bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits,
+                  uint32_t n, cudaStream_t stream) {
+  switch (m) {
+    case Method::Brute: launch<Method::Brute>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::StackDist: launch<Method::StackDist>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::StackAxis: launch<Method::StackAxis>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::StackNaive: launch<Method::StackNaive>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::StackRandom: launch<Method::StackRandom>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::SkipFixed: launch<Method::SkipFixed>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::SkipRandom: launch<Method::SkipRandom>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::RaycodeAxis: launch<Method::RaycodeAxis>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::RaycodeGeo: launch<Method::RaycodeGeo>(any_hit, v, rays, hits, n, stream); return true;
+    case Method::Hapala: launch<Method::Hapala>(any_hit, v, rays, hits, n, stream); return true;
+  }
+  return false;
+}
+
+}  // namespace raycode

@@ -1,0 +1,59 @@
+#pragma once
+// The ray-code layout (seed notes §1.4–1.5) made from a build tree, its two mask policies, and
+// its check. Host only; the node itself is layout/raycode_node.hpp.
+#include <cstdint>
+#include <vector>
+
+#include "raycode/core/box.hpp"
+#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/raycode_node.hpp"
+
+namespace raycode {
+
+enum class MaskPolicy {
+  // The seed's tables: 0xAA / 0xCC / 0xF0 from the split axis (raycode-axis, hapala).
+  Axis,
+  // Bit c set when dot(centroid(child 1) − centroid(child 0), d_c) < 0, d_c the diagonal of
+  // octant c, centroid the box centre (raycode-geo). Needs no split axis, so it works for any
+  // builder. When the children are well separated along the split axis a (|Δ_a| larger than
+  // the sum of the other two components of Δ, and child 1 on the upper side) the sign of the
+  // dot product is the sign of d_c[a], so geo equals the axis mask.
+  Geo,
+};
+
+// The geo mask of an inner node with children boxes `first` (child 0) and `second` (child 1).
+// A tie (dot = 0: centres coincide or Δ is orthogonal to d_c) keeps the stored order.
+inline uint32_t raycode_geo_mask(const Box3f& first, const Box3f& second) {
+  const Vec3f delta = second.center() - first.center();
+  uint32_t mask = 0;
+  for (uint32_t c = 0; c < 8; ++c) {
+    const Vec3f d{(c & 1u) ? -1.f : 1.f, (c & 2u) ? -1.f : 1.f, (c & 4u) ? -1.f : 1.f};
+    if (dot(delta, d) < 0.f) mask |= 1u << c;
+  }
+  return mask;
+}
+
+struct RayCodeLayout {
+  std::vector<RayCodeNode> nodes;    // nodes[0] is the root; siblings adjacent, child 0 first
+  std::vector<uint32_t> tree_node;   // tree_node[k]: the BinaryTree node that nodes[k] came from
+};
+
+// Throws Error on a malformed tree or when a limit of the node is exceeded (see
+// check_raycode_limits).
+RayCodeLayout make_raycode_layout(const BinaryTree& tree, MaskPolicy policy);
+
+// The limits of the 32-byte node, checked before conversion with a one-line Error: at most
+// kRayCodeMaxNodes nodes (24-bit parent index), at most kRayCodeMaxRefs references (31-bit
+// first reference), 1..kMaxLeafRefs (255) references per leaf (8-bit count).
+void check_raycode_limits(uint64_t node_count, uint64_t ref_count, uint32_t max_leaf_refs);
+
+// Structural check: each node reached once from the root, children after their parent and
+// adjacent, every child's parent index names its parent, the root's is kRayCodeNoParent, leaf
+// counts in 1..kMaxLeafRefs and ranges inside [0, ref_count), child boxes inside their parent,
+// depth <= kMaxDepth, the limits above. Any mask passes. Throws Error.
+void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count);
+// The same, and every inner node's mask is what `policy` gives: for Axis one of 0xAA, 0xCC,
+// 0xF0; for Geo exactly raycode_geo_mask of its children's boxes.
+void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy);
+
+}  // namespace raycode

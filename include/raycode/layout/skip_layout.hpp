@@ -1,0 +1,37 @@
+#pragma once
+// The threaded (skip-pointer) layout of Thrane & Simonsen (2005) made from a build tree, and
+// its check. Host only; the node itself is layout/skip_node.hpp.
+#include <cstdint>
+#include <vector>
+
+#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/skip_node.hpp"
+
+namespace raycode {
+
+// Which child of an inner node comes first in depth-first order (and so is visited first by
+// every ray, whatever its direction).
+enum class SkipOrder {
+  Fixed,   // child[0], the lower (negative) side of the split, for every node
+  Random,  // a seeded coin per node (Thrane & Simonsen's shuffle): no bias, no best case
+};
+
+// The seed of skip-random in every Accel (fixed, so that runs are reproducible).
+inline constexpr uint64_t kSkipRandomSeed = 0x5EED;
+
+struct SkipLayout {
+  std::vector<SkipNode> nodes;       // depth-first; nodes[0] is the root
+  std::vector<uint32_t> tree_node;   // tree_node[k]: the BinaryTree node that nodes[k] came from
+};
+
+// Throws Error on a malformed tree or a leaf over kMaxLeafRefs references.
+SkipLayout make_skip_layout(const BinaryTree& tree, SkipOrder order,
+                            uint64_t seed = kSkipRandomSeed);
+
+// Checks a skip layout: depth-first structure (the first child of an inner node is the next
+// node, the second follows the first's subtree, the skip index is the end of the subtree, the
+// root's subtree is the whole array), leaf ranges inside [0, ref_count), leaf sizes in
+// 1..kMaxLeafRefs, child boxes inside their parent, depth <= kMaxDepth. Throws Error.
+void validate(const std::vector<SkipNode>& nodes, uint32_t ref_count);
+
+}  // namespace raycode

@@ -1,0 +1,303 @@
+// NumPy .npy reading and writing for the rays and hits files (DESIGN §5).
+// Format: https://numpy.org/doc/stable/reference/generated/numpy.lib.format.html
+#include "raycode/npy.hpp"
+
+#include <fmt/format.h>
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "raycode/core/error.hpp"
+
+namespace raycode {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "the .npy files are little-endian");
+
+constexpr char kMagic[] = "\x93NUMPY";
+constexpr size_t kMagicLen = 6;
+constexpr size_t kAlign = 64;            // numpy's ARRAY_ALIGN
+constexpr size_t kGrowthDigits = 21;     // numpy's GROWTH_AXIS_MAX_DIGITS (numpy >= 1.24)
+
+// A value of the Python literal subset numpy headers use: strings, True/False, integers,
+// tuples and lists (both kept as a list), and the dict itself.
+struct PyValue {
+  enum Kind { Str, Bool, Int, List, Dict } kind = Str;
+  std::string str;
+  bool b = false;
+  uint64_t i = 0;
+  std::vector<PyValue> items;                             // List
+  std::vector<std::pair<std::string, PyValue>> entries;   // Dict
+};
+
+class LiteralParser {
+ public:
+  LiteralParser(std::string_view s, const std::string& what) : s_(s), what_(what) {}
+
+  PyValue parse_top() {
+    PyValue v = parse_value();
+    skip_ws();
+    if (pos_ != s_.size()) fail("trailing characters after the header dict");
+    return v;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& why) const {
+    throw Error(fmt::format("{}: malformed npy header ({})", what_, why));
+  }
+  void skip_ws() {
+    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n' || s_[pos_] == '\r'))
+      ++pos_;
+  }
+  char peek() {
+    skip_ws();
+    if (pos_ >= s_.size()) fail("unexpected end");
+    return s_[pos_];
+  }
+  bool accept(char c) {
+    if (peek() != c) return false;
+    ++pos_;
+    return true;
+  }
+  void expect(char c) {
+    if (!accept(c)) fail(fmt::format("expected '{}'", c));
+  }
+  PyValue parse_value() {
+    const char c = peek();
+    if (c == '\'' || c == '"') return parse_string();
+    if (c == '{') return parse_dict();
+    if (c == '(' || c == '[') return parse_list(c == '(' ? ')' : ']');
+    if (c >= '0' && c <= '9') return parse_int();
+    if (s_.substr(pos_, 4) == "True") { pos_ += 4; PyValue v; v.kind = PyValue::Bool; v.b = true; return v; }
+    if (s_.substr(pos_, 5) == "False") { pos_ += 5; PyValue v; v.kind = PyValue::Bool; return v; }
+    fail(fmt::format("unexpected character '{}'", c));
+  }
+  PyValue parse_string() {
+    const char q = s_[pos_++];
+    PyValue v;
+    while (pos_ < s_.size() && s_[pos_] != q) {
+      if (s_[pos_] == '\\') fail("escapes are not supported");
+      v.str += s_[pos_++];
+    }
+    if (pos_ >= s_.size()) fail("unterminated string");
+    ++pos_;
+    return v;
+  }
+  PyValue parse_int() {
+    PyValue v;
+    v.kind = PyValue::Int;
+    while (pos_ < s_.size() && s_[pos_] >= '0' && s_[pos_] <= '9') {
+      const uint64_t d = uint64_t(s_[pos_++] - '0');
+      if (v.i > (UINT64_MAX - d) / 10) fail("integer too large");
+      v.i = v.i * 10 + d;
+    }
+    if (pos_ < s_.size() && s_[pos_] == 'L') ++pos_;  // Python 2 longs
+    return v;
+  }
+  PyValue parse_list(char close) {
+    ++pos_;
+    PyValue v;
+    v.kind = PyValue::List;
+    while (!accept(close)) {
+      v.items.push_back(parse_value());
+      if (!accept(',')) {
+        expect(close);
+        break;
+      }
+    }
+    return v;
+  }
+  PyValue parse_dict() {
+    ++pos_;
+    PyValue v;
+    v.kind = PyValue::Dict;
+    while (!accept('}')) {
+      if (peek() != '\'' && peek() != '"') fail("dict key is not a string");
+      std::string key = parse_string().str;
+      expect(':');
+      v.entries.emplace_back(std::move(key), parse_value());
+      if (!accept(',')) {
+        expect('}');
+        break;
+      }
+    }
+    return v;
+  }
+
+  std::string_view s_;
+  const std::string& what_;
+  size_t pos_ = 0;
+};
+
+// The descr in numpy's canonical repr: "'<f4'" or "[('t', '<f4'), ...]".
+std::string descr_repr(const PyValue& v, const std::string& what) {
+  if (v.kind == PyValue::Str) return "'" + v.str + "'";
+  if (v.kind != PyValue::List) throw Error(fmt::format("{}: npy header 'descr' is not a dtype", what));
+  std::string s = "[";
+  for (size_t k = 0; k < v.items.size(); ++k) {
+    const PyValue& f = v.items[k];
+    if (f.kind != PyValue::List || f.items.size() != 2 || f.items[0].kind != PyValue::Str ||
+        f.items[1].kind != PyValue::Str)
+      return "<unsupported structured dtype>";
+    s += fmt::format("{}('{}', '{}')", k ? ", " : "", f.items[0].str, f.items[1].str);
+  }
+  return s + "]";
+}
+
+std::string shape_repr(const std::vector<uint64_t>& shape) {
+  std::string s = "(";
+  for (size_t k = 0; k < shape.size(); ++k) s += fmt::format("{}{}", k ? ", " : "", shape[k]);
+  if (shape.size() == 1) s += ",";
+  return s + ")";
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open file", path.string()));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw Error(fmt::format("{}: read error", path.string()));
+  return std::move(ss).str();
+}
+
+void write_file(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(fmt::format("{}: cannot create file", path.string()));
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw Error(fmt::format("{}: write error", path.string()));
+}
+
+// The element data of a decoded file after checking the size: exactly count * elem bytes.
+std::string_view checked_data(std::string_view bytes, const NpyHeader& h, uint64_t count,
+                              size_t elem, const std::string& what) {
+  const uint64_t have = bytes.size() - h.data_offset;
+  if (count > have / elem || have < count * elem)
+    throw Error(fmt::format("{}: truncated npy data ({} bytes for {} elements of {} bytes)", what,
+                            have, count, elem));
+  if (have != count * elem)
+    throw Error(fmt::format("{}: npy file has {} bytes after the data", what, have - count * elem));
+  return bytes.substr(h.data_offset, count * elem);
+}
+
+}  // namespace
+
+std::string npy_header_v1(std::string_view descr, bool fortran_order,
+                          const std::vector<uint64_t>& shape) {
+  std::string dict = fmt::format("{{'descr': {}, 'fortran_order': {}, 'shape': {}, }}", descr,
+                                 fortran_order ? "True" : "False", shape_repr(shape));
+  // numpy leaves room for the growing axis to gain digits in place, then pads with spaces so
+  // that magic + version + length + dict + '\n' is a multiple of 64.
+  if (!shape.empty()) {
+    const size_t digits = fmt::format("{}", shape[fortran_order ? shape.size() - 1 : 0]).size();
+    if (digits < kGrowthDigits) dict.append(kGrowthDigits - digits, ' ');
+  }
+  const size_t prefix = kMagicLen + 2 + 2;
+  const size_t total = (prefix + dict.size() + 1 + kAlign - 1) / kAlign * kAlign;
+  dict.append(total - prefix - dict.size() - 1, ' ');
+  dict += '\n';
+  if (dict.size() > 0xFFFF) throw Error("npy: header too long for format version 1.0");
+  std::string out(kMagic, kMagicLen);
+  out += char(1);
+  out += char(0);
+  out += char(dict.size() & 0xFF);
+  out += char(dict.size() >> 8);
+  return out + dict;
+}
+
+NpyHeader parse_npy_header(std::string_view bytes, const std::string& what) {
+  if (bytes.size() < kMagicLen + 2 || bytes.substr(0, kMagicLen) != std::string_view(kMagic, kMagicLen))
+    throw Error(fmt::format("{}: not an npy file (no \\x93NUMPY magic)", what));
+  NpyHeader h;
+  h.major = uint8_t(bytes[6]);
+  h.minor = uint8_t(bytes[7]);
+  size_t len_bytes = 0;
+  if (h.major == 1) len_bytes = 2;
+  else if (h.major == 2 || h.major == 3) len_bytes = 4;
+  else throw Error(fmt::format("{}: unsupported npy format version {}.{}", what, h.major, h.minor));
+  const size_t prefix = kMagicLen + 2 + len_bytes;
+  if (bytes.size() < prefix) throw Error(fmt::format("{}: truncated npy header", what));
+  uint64_t hlen = 0;
+  for (size_t k = 0; k < len_bytes; ++k) hlen |= uint64_t(uint8_t(bytes[8 + k])) << (8 * k);
+  if (bytes.size() - prefix < hlen) throw Error(fmt::format("{}: truncated npy header", what));
+  h.data_offset = prefix + hlen;
+  const PyValue dict = LiteralParser(bytes.substr(prefix, hlen), what).parse_top();
+  if (dict.kind != PyValue::Dict) throw Error(fmt::format("{}: npy header is not a dict", what));
+  bool has_descr = false, has_order = false, has_shape = false;
+  for (const auto& [key, v] : dict.entries) {
+    if (key == "descr") {
+      h.descr = descr_repr(v, what);
+      has_descr = true;
+    } else if (key == "fortran_order") {
+      if (v.kind != PyValue::Bool) throw Error(fmt::format("{}: npy 'fortran_order' is not a bool", what));
+      h.fortran_order = v.b;
+      has_order = true;
+    } else if (key == "shape") {
+      if (v.kind != PyValue::List) throw Error(fmt::format("{}: npy 'shape' is not a tuple", what));
+      for (const PyValue& d : v.items) {
+        if (d.kind != PyValue::Int) throw Error(fmt::format("{}: npy 'shape' holds a non-integer", what));
+        h.shape.push_back(d.i);
+      }
+      has_shape = true;
+    }
+  }
+  if (!has_descr || !has_order || !has_shape)
+    throw Error(fmt::format("{}: npy header lacks 'descr', 'fortran_order' or 'shape'", what));
+  return h;
+}
+
+std::string encode_rays_npy(const std::vector<Ray>& rays) {
+  std::string out = npy_header_v1(kRaysDescr, false, {rays.size(), 8});
+  out.append(reinterpret_cast<const char*>(rays.data()), rays.size() * sizeof(Ray));
+  return out;
+}
+
+std::vector<Ray> decode_rays_npy(std::string_view bytes, const std::string& what) {
+  const NpyHeader h = parse_npy_header(bytes, what);
+  if (h.descr != kRaysDescr)
+    throw Error(fmt::format("{}: rays must have dtype float32 ('<f4'), not {}", what, h.descr));
+  if (h.shape.size() != 2 || h.shape[1] != 8)
+    throw Error(fmt::format("{}: rays must have shape (N, 8), not {}", what, shape_repr(h.shape)));
+  if (h.fortran_order)
+    throw Error(fmt::format("{}: rays must be in C order, not Fortran order", what));
+  const std::string_view data = checked_data(bytes, h, h.shape[0], sizeof(Ray), what);
+  std::vector<Ray> rays(h.shape[0]);
+  if (!data.empty()) std::memcpy(rays.data(), data.data(), data.size());
+  return rays;
+}
+
+std::string encode_hits_npy(const std::vector<Hit>& hits) {
+  std::string out = npy_header_v1(kHitsDescr, false, {hits.size()});
+  out.append(reinterpret_cast<const char*>(hits.data()), hits.size() * sizeof(Hit));
+  return out;
+}
+
+std::vector<Hit> decode_hits_npy(std::string_view bytes, const std::string& what) {
+  const NpyHeader h = parse_npy_header(bytes, what);
+  if (h.descr != kHitsDescr)
+    throw Error(fmt::format("{}: hits must have dtype {}, not {}", what, kHitsDescr, h.descr));
+  if (h.shape.size() != 1)
+    throw Error(fmt::format("{}: hits must have shape (N,), not {}", what, shape_repr(h.shape)));
+  // A one-dimensional array is the same in either order.
+  const std::string_view data = checked_data(bytes, h, h.shape[0], sizeof(Hit), what);
+  std::vector<Hit> hits(h.shape[0]);
+  if (!data.empty()) std::memcpy(hits.data(), data.data(), data.size());
+  return hits;
+}
+
+void write_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& rays) {
+  write_file(path, encode_rays_npy(rays));
+}
+std::vector<Ray> read_rays_npy(const std::filesystem::path& path) {
+  return decode_rays_npy(read_file(path), path.string());
+}
+void write_hits_npy(const std::filesystem::path& path, const std::vector<Hit>& hits) {
+  write_file(path, encode_hits_npy(hits));
+}
+std::vector<Hit> read_hits_npy(const std::filesystem::path& path) {
+  return decode_hits_npy(read_file(path), path.string());
+}
+
+}  // namespace raycode

@@ -1,0 +1,204 @@
+// The raycode CLI end to end: rays → trace → hits and stats files, checked against the library;
+// bad inputs give a non-zero exit and one clear line on stderr.
+#include <gtest/gtest.h>
+#include <fmt/format.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "raycode/npy.hpp"
+#include "raycode/raygen.hpp"
+#include "raycode/trace.hpp"
+#include "support.hpp"
+
+using namespace raycode;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs the CLI with `args` (already shell-quoted where needed), capturing stdout and stderr.
+RunResult run_cli(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// Exit non-zero, exactly one line on stderr, starting "raycode: error:" and naming `word`.
+void expect_clean_failure(const RunResult& r, const std::string& word, const std::string& what) {
+  EXPECT_NE(r.rc, 0) << what;
+  EXPECT_LT(r.rc, 128) << what << ": killed by a signal";
+  EXPECT_EQ(r.err.rfind("raycode: error: ", 0), 0u) << what << ": " << r.err;
+  ASSERT_FALSE(r.err.empty()) << what;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
+  EXPECT_NE(r.err.find(word), std::string::npos) << what << ": '" << word << "' not in: " << r.err;
+}
+
+template <class T>
+std::string raw(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+const char* const kScene = "proc:atrium";
+
+}  // namespace
+
+TEST(Cli, RaysTraceMatchesLibrary) {
+  const fs::path dir = test::temp_dir("cli_roundtrip");
+  const Scene scene = load_scene(kScene);
+  const Accel accel = build_accel(scene, Builder::Sah);
+  for (const char* kind : {"primary", "diffuse"}) {
+    const fs::path rays_file = dir / (std::string(kind) + ".npy");
+    RunResult r = run_cli(fmt::format("rays {} --kind {} --width 40 --height 30 --seed 5 --out {}", kScene,
+                                      kind, q(rays_file)),
+                          dir);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    // The file holds exactly what the library generates with the same options.
+    RayGenOptions o;
+    o.kind = parse_ray_kind(kind);
+    o.width = 40;
+    o.height = 30;
+    o.seed = 5;
+    const std::vector<Ray> expected_rays = generate_rays(scene, accel, o);
+    const std::vector<Ray> rays = read_rays_npy(rays_file);
+    ASSERT_GT(rays.size(), 0u);
+    EXPECT_EQ(raw(rays), raw(expected_rays)) << kind;
+
+    const fs::path hits_file = dir / (std::string(kind) + "_hits.npy"), stats_file = dir / "stats.json";
+    r = run_cli(fmt::format("trace --scene {} --rays {} --method stack-dist --repeat 1 --count --out {} --stats {}",
+                            kScene, q(rays_file), q(hits_file), q(stats_file)),
+                dir);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::vector<Hit> hits = read_hits_npy(hits_file);
+    std::vector<Hit> expected(rays.size());
+    trace(accel, rays, expected, {.method = Method::StackDist, .mode = HitMode::Closest});
+    ASSERT_EQ(hits.size(), expected.size());
+    EXPECT_EQ(raw(hits), raw(expected)) << kind << ": CLI hits differ from the library's";
+    size_t hit_count = 0;
+    for (const Hit& h : hits) hit_count += h.is_hit();
+    EXPECT_GT(hit_count, 0u) << kind;
+
+    const nlohmann::json j = nlohmann::json::parse(slurp(stats_file));
+    ASSERT_TRUE(j.is_object());
+    for (const char* key : {"scene", "triangles", "builder", "method", "mode", "device", "threads", "rays",
+                            "seconds", "rays_per_s", "build_ms", "nodes", "bytes", "sah_cost", "refs",
+                            "counters"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["rays"].get<uint64_t>(), rays.size());
+    EXPECT_EQ(j["triangles"].get<uint64_t>(), scene.triangles.size());
+    EXPECT_EQ(j["method"], "stack-dist");
+    EXPECT_EQ(j["device"].get<std::string>().rfind("cpu: ", 0), 0u);
+    EXPECT_GT(j["rays_per_s"].get<double>(), 0.0);
+    EXPECT_EQ(j["bytes"].get<uint64_t>(), accel.layout_bytes(Method::StackDist));
+    const auto& c = j["counters"];
+    for (const char* key : {"node_visits", "box_tests", "tri_tests", "parent_steps", "oracle",
+                            "box_tests_per_oracle", "box_tests_p50", "box_tests_p90", "box_tests_p99",
+                            "node_visits_p50", "node_visits_p90", "node_visits_p99"})
+      EXPECT_TRUE(c.contains(key)) << key;
+    // Every correct closest-hit traversal tests at least the oracle's boxes.
+    EXPECT_GE(c["box_tests_per_oracle"].get<double>(), 1.0);
+    EXPECT_LE(c["box_tests_p50"].get<uint32_t>(), c["box_tests_p99"].get<uint32_t>());
+  }
+}
+
+TEST(Cli, SeveralMethodsWriteOneFileEachAndAnArray) {
+  const fs::path dir = test::temp_dir("cli_methods");
+  const fs::path rays_file = dir / "r.npy";
+  ASSERT_EQ(run_cli(fmt::format("rays {} --kind inside --width 16 --height 16 --out {}", kScene, q(rays_file)), dir).rc, 0);
+  const RunResult r = run_cli(fmt::format("trace --scene {} --rays {} --method stack-dist,brute --repeat 1 "
+                                          "--out {} --stats {}", kScene, q(rays_file), q(dir / "h.npy"),
+                                          q(dir / "s.json")), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir / "s.json"));
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0]["method"], "stack-dist");
+  EXPECT_EQ(j[1]["method"], "brute");
+  // Closest hits of a BVH method and brute force agree in t bit for bit.
+  const std::vector<Hit> a = read_hits_npy(dir / "h.stack-dist.npy"), b = read_hits_npy(dir / "h.brute.npy");
+  ASSERT_EQ(a.size(), 256u);
+  ASSERT_EQ(b.size(), 256u);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(std::memcmp(&a[i].t, &b[i].t, 4), 0) << i;
+}
+
+TEST(Cli, InfoAndBenchRun) {
+  const fs::path dir = test::temp_dir("cli_info");
+  RunResult r = run_cli(fmt::format("info proc:soup --builder all --json {}", q(dir / "info.json")), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir / "info.json"));
+  EXPECT_EQ(j["builders"].size(), 3u);
+  EXPECT_GT(j["triangles"].get<uint64_t>(), 0u);
+  r = run_cli(fmt::format("bench proc:soup --methods stack-dist --kinds primary,inside --width 16 --height 16 "
+                          "--repeat 1 --json {}", q(dir / "bench.json")), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+  const nlohmann::json b = nlohmann::json::parse(slurp(dir / "bench.json"));
+  EXPECT_FALSE(b["results"].empty());
+  for (const auto& row : b["results"]) EXPECT_GT(row["rays_per_s"].get<double>(), 0.0);
+}
+
+TEST(Cli, BadInputsFailWithOneLine) {
+  const fs::path dir = test::temp_dir("cli_bad");
+  const fs::path good = dir / "good.npy";
+  write_rays_npy(good, {{{0.f, 1.f, 0.f}, 0.f, {1.f, 0.f, 0.f}, INFINITY}});
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", q(dir / "absent.obj"), q(good)), dir),
+                       "absent.obj", "missing scene file");
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {} --method warp-drive", kScene, q(good)), dir),
+                       "unknown method", "unknown method");
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", kScene, q(dir / "absent.npy")), dir),
+                       "cannot open", "missing rays file");
+
+  const fs::path nan_file = dir / "nan.npy", zero_file = dir / "zero.npy";
+  write_rays_npy(nan_file, {{{0.f, 1.f, 0.f}, 0.f, {1.f, 0.f, 0.f}, INFINITY},
+                            {{NAN, 1.f, 0.f}, 0.f, {1.f, 0.f, 0.f}, INFINITY}});
+  write_rays_npy(zero_file, {{{0.f, 1.f, 0.f}, 0.f, {0.f, 0.f, 0.f}, INFINITY}});
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", kScene, q(nan_file)), dir), "NaN", "NaN ray");
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", kScene, q(zero_file)), dir), "zero",
+                       "zero-direction ray");
+
+  // A float64 (N, 8) array, as np.save would write it.
+  const fs::path f64 = dir / "f64.npy", trunc = dir / "trunc.npy", garbage = dir / "garbage.npy";
+  {
+    std::string bytes = npy_header_v1("'<f8'", false, {1, 8});
+    const double row[8] = {0, 1, 0, 0, 1, 0, 0, 1e30};
+    bytes.append(reinterpret_cast<const char*>(row), sizeof(row));
+    std::ofstream(f64, std::ios::binary) << bytes;
+    const std::string full = slurp(good);
+    std::ofstream(trunc, std::ios::binary) << full.substr(0, full.size() - 5);
+    std::ofstream(garbage, std::ios::binary) << "this is not a ray file\n\x01\x02\x03";
+  }
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", kScene, q(f64)), dir), "dtype", "float64 rays");
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", kScene, q(trunc)), dir), "truncated",
+                       "truncated rays");
+  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {}", kScene, q(garbage)), dir), "not an npy",
+                       "garbage rays");
+  expect_clean_failure(run_cli(fmt::format("rays {} --kind sideways --out {}", kScene, q(dir / "x.npy")), dir),
+                       "unknown ray kind", "unknown ray kind");
+  expect_clean_failure(run_cli(fmt::format("rays {} --eye 1,2 --out {}", kScene, q(dir / "x.npy")), dir), "--eye",
+                       "malformed vector");
+  expect_clean_failure(run_cli("trace", dir), "--rays", "missing required option");
+  expect_clean_failure(run_cli("frobnicate", dir), "frobnicate", "unknown subcommand");
+}

@@ -1,0 +1,540 @@
+// The stackless layouts and traversals (skip, ray-code, hapala) and the naive orders: the
+// seed's own example, the masks, the equivalence of stack-axis / raycode-axis / hapala, the
+// bounded loops, and validate() on corrupted layouts. (Every method × builder against brute is
+// tests/test_traversal.cpp.)
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <numeric>
+#include <random>
+
+#include "raycode/core/error.hpp"
+#include "raycode/layout/raycode_layout.hpp"
+#include "raycode/layout/skip_layout.hpp"
+#include "raycode/trace.hpp"
+#include "raycode/trace_kernel.hpp"
+#include "support.hpp"
+
+using namespace raycode;
+
+namespace {
+
+TraceViews views_of(const Accel& a, uint64_t seed = 1) {
+  TraceViews v;
+  v.bvh32 = a.bvh32_view();
+  v.skip_fixed = Accel::view(a.skip_fixed);
+  v.skip_random = Accel::view(a.skip_random);
+  v.raycode_axis = Accel::view(a.raycode_axis);
+  v.raycode_geo = Accel::view(a.raycode_geo);
+  v.ref_tris = a.ref_tris.data();
+  v.ref_prims = a.ref_prims.data();
+  v.tris = a.triangles.data();
+  v.triangle_count = a.triangle_count;
+  v.seed = seed;
+  return v;
+}
+
+// Bvh32 index → BinaryTree node, by walking both in parallel (make_bvh32 puts child[0] at
+// index and child[1] at index + 1).
+std::vector<uint32_t> bvh32_tree_nodes(const Accel& a) {
+  std::vector<uint32_t> map(a.bvh32.size(), 0);
+  if (a.bvh32.empty()) return map;
+  std::vector<std::pair<uint32_t, uint32_t>> todo{{0, 0}};
+  while (!todo.empty()) {
+    const auto [k, t] = todo.back();
+    todo.pop_back();
+    map[k] = t;
+    if (a.bvh32[k].is_leaf()) continue;
+    todo.push_back({a.bvh32[k].index, a.tree.nodes[t].child[0]});
+    todo.push_back({a.bvh32[k].index + 1, a.tree.nodes[t].child[1]});
+  }
+  return map;
+}
+
+// The boxes one method tests for one ray, as BinaryTree node ids in test order.
+template <Method M, class HitKind>
+std::vector<uint32_t> tested_boxes(const TraceViews& v, const Ray& ray,
+                                   const std::vector<uint32_t>& to_tree, Hit& hit) {
+  std::vector<uint32_t> buf(4 * to_tree.size() + 8);
+  Counters<Recording> ctr;
+  ctr.tested = buf.data();
+  ctr.capacity = static_cast<uint32_t>(buf.size());
+  trace_ray<M, HitKind, Recording>(v, ray, 0, hit, ctr);
+  EXPECT_LE(ctr.size, ctr.capacity);
+  EXPECT_EQ(ctr.size, ctr.c.box_tests);
+  buf.resize(std::min(ctr.size, ctr.capacity));
+  for (uint32_t& k : buf) k = to_tree.at(k);
+  return buf;
+}
+
+// A leaf callback that never hits (every box on the ray's path is then visited).
+struct NoHit {
+  bool operator()(uint32_t, uint32_t, float&) const { return false; }
+};
+
+// Hand-made trees for the loop bounds, all boxes the same (so every ray meets every box and
+// the whole tree is walked). Shape "caterpillar": depth 64, each inner node with a leaf child
+// (alternating sides); "balanced": a full tree of 2^levels leaves; "random": random splits.
+BinaryTree make_shape(const std::string& shape, uint32_t size, uint64_t seed = 3) {
+  BinaryTree t;
+  const Box3f box{{0, 0, 0}, {1, 1, 1}};
+  std::mt19937_64 rng(seed);
+  auto leaf = [&](BinaryNode& n) {
+    n.first_ref = 0;
+    n.ref_count = 1;
+    n.split_axis = -1;
+  };
+  t.refs = {0};
+  t.nodes.push_back({});
+  struct Task {
+    uint32_t node, leaves, depth;
+  };
+  std::vector<Task> todo{{0, size, 1}};
+  while (!todo.empty()) {
+    const Task task = todo.back();
+    todo.pop_back();
+    t.nodes[task.node].box = box;
+    if (task.leaves <= 1 || task.depth >= kMaxDepth) {
+      leaf(t.nodes[task.node]);
+      continue;
+    }
+    uint32_t left = task.leaves / 2;
+    if (shape == "caterpillar") left = (task.depth & 1) ? 1 : task.leaves - 1;
+    if (shape == "random") left = 1 + uint32_t(rng() % (task.leaves - 1));
+    const uint32_t c = static_cast<uint32_t>(t.nodes.size());
+    t.nodes.push_back({});
+    t.nodes.push_back({});
+    BinaryNode& n = t.nodes[task.node];
+    n.child[0] = c;
+    n.child[1] = c + 1;
+    n.split_axis = int32_t(rng() % 3);
+    todo.push_back({c, left, task.depth + 1});
+    todo.push_back({c + 1, task.leaves - left, task.depth + 1});
+  }
+  return t;
+}
+
+std::vector<Ray> octant_rays() {
+  std::vector<Ray> rays;
+  for (uint32_t c = 0; c < 8; ++c) {
+    const Vec3f d{(c & 1) ? -1.f : 1.f, (c & 2) ? -1.f : 1.f, (c & 4) ? -1.f : 1.f};
+    rays.push_back({Vec3f{0.5f} - d * 4.f, 0.f, d, INFINITY});
+  }
+  return rays;
+}
+
+}  // namespace
+
+// --- the node and the masks ------------------------------------------------------------------
+
+TEST(RayCodeNode, IsThirtyTwoBytesLikeTheStandardNode) {
+  EXPECT_EQ(sizeof(RayCodeNode), 32u);
+  EXPECT_EQ(sizeof(RayCodeNode), sizeof(Bvh32Node));
+  EXPECT_EQ(sizeof(SkipNode), 32u);
+  EXPECT_EQ(offsetof(RayCodeNode, index), 24u);
+  EXPECT_EQ(offsetof(RayCodeNode, link), 28u);
+}
+
+TEST(RayCodeMask, SeedTablesFromSplitAxis) {
+  EXPECT_EQ(raycode_axis_mask(0), 0xAAu);
+  EXPECT_EQ(raycode_axis_mask(1), 0xCCu);
+  EXPECT_EQ(raycode_axis_mask(2), 0xF0u);
+  // Bit c of the table for axis a is set exactly when octant c is negative along a.
+  for (uint32_t a = 0; a < 3; ++a)
+    for (uint32_t c = 0; c < 8; ++c) {
+      Vec3f d{(c & 1) ? -1.f : 1.f, (c & 2) ? -1.f : 1.f, (c & 4) ? -1.f : 1.f};
+      EXPECT_EQ(ray_code(d), c);
+      EXPECT_EQ((raycode_axis_mask(a) >> c) & 1u, d[int(a)] < 0.f ? 1u : 0u);
+    }
+}
+
+TEST(RayCodeMask, SeedExampleSplitXDirectionMinusPlusMinusSwaps) {
+  // The notes' example: split along X, (d_x, d_y, d_z) = (−, +, −) → c = 5, s = 0xAA & 2^5 ≠ 0.
+  const uint32_t c = ray_code({-1.f, 1.f, -1.f});
+  EXPECT_EQ(c, 5u);
+  EXPECT_EQ(raycode_axis_mask(0) & (1u << c), 32u);
+  // On a converted tree: the root split along X; the ray visits child 1 (upper x) first.
+  BinaryTree t;
+  t.refs = {0, 1};
+  t.nodes.resize(3);
+  t.nodes[0] = {{{0, 0, 0}, {2, 1, 1}}, {1, 2}, 0, 0, 0};
+  t.nodes[1] = {{{0, 0, 0}, {1, 1, 1}}, {0, 0}, 0, 1, -1};
+  t.nodes[2] = {{{1, 0, 0}, {2, 1, 1}}, {0, 0}, 1, 1, -1};
+  const RayCodeLayout lay = make_raycode_layout(t, MaskPolicy::Axis);
+  ASSERT_EQ(lay.nodes.size(), 3u);
+  EXPECT_EQ(lay.nodes[0].mask(), 0xAAu);
+  EXPECT_EQ(lay.nodes[0].first_child(c), lay.nodes[0].first() + 1);
+  EXPECT_EQ(lay.tree_node[lay.nodes[0].first_child(c)], 2u);
+  // The traversal agrees: root, then tree node 2, then tree node 1.
+  std::vector<uint32_t> seq(8);
+  Counters<Recording> ctr;
+  ctr.tested = seq.data();
+  ctr.capacity = 8;
+  float tmax = INFINITY;
+  const Ray r{{3.f, 0.25f, 0.75f}, 0.f, {-1.f, 0.25f, -0.25f}, INFINITY};
+  traverse_raycode<ClosestHit>(Accel::view(lay.nodes), make_box_ray(r), 0.f, tmax, NoHit{}, ctr);
+  ASSERT_EQ(ctr.size, 3u);
+  EXPECT_EQ(lay.tree_node[seq[0]], 0u);
+  EXPECT_EQ(lay.tree_node[seq[1]], 2u);
+  EXPECT_EQ(lay.tree_node[seq[2]], 1u);
+}
+
+TEST(RayCodeMask, GeoAgreesWithAxisForWellSeparatedChildren) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  for (uint32_t a = 0; a < 3; ++a)
+    for (int i = 0; i < 200; ++i) {
+      // Child 1 lies on the upper side along a, offset by more than the other two components.
+      Vec3f off{u(rng), u(rng), u(rng)};
+      off[int(a)] = 2.1f + std::fabs(u(rng));
+      const Vec3f lo{u(rng), u(rng), u(rng)};
+      const Box3f b0{lo, lo + Vec3f{1.f}};
+      const Box3f b1{lo + off, lo + off + Vec3f{1.f}};
+      EXPECT_EQ(raycode_geo_mask(b0, b1), raycode_axis_mask(a)) << "axis " << a;
+    }
+  // Ties keep the stored order; the diagonal octants of a pure diagonal offset are decided.
+  const Box3f unit{{0, 0, 0}, {1, 1, 1}};
+  EXPECT_EQ(raycode_geo_mask(unit, unit), 0u);
+  // On real trees: every inner node whose children are well separated along the split axis
+  // gets the axis mask from the geo policy too.
+  const Scene s = make_procedural_scene("soup", 3000);
+  for (Builder b : {Builder::Sah, Builder::Median}) {
+    const Accel acc = build_accel(s, b);
+    const RayCodeLayout geo = make_raycode_layout(acc.tree, MaskPolicy::Geo);
+    uint32_t separated = 0;
+    for (size_t k = 0; k < geo.nodes.size(); ++k) {
+      const BinaryNode& n = acc.tree.nodes[geo.tree_node[k]];
+      if (n.is_leaf()) continue;
+      const Vec3f d = acc.tree.nodes[n.child[1]].box.center() - acc.tree.nodes[n.child[0]].box.center();
+      const int a = n.split_axis;
+      const float other = std::fabs(d[(a + 1) % 3]) + std::fabs(d[(a + 2) % 3]);
+      if (d[a] > other) {
+        ++separated;
+        EXPECT_EQ(geo.nodes[k].mask(), raycode_axis_mask(uint32_t(a))) << "node " << k;
+      }
+    }
+    EXPECT_GT(separated, geo.nodes.size() / 8) << builder_id(b);
+  }
+}
+
+// --- conversions -----------------------------------------------------------------------------
+
+TEST(StacklessLayouts, ConversionsKeepTheTreeOnEveryBuilder) {
+  for (const auto& ns : test::adversarial_scenes()) {
+    for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+      const Accel acc = build_accel(ns.scene, b);  // converts and validates every layout
+      const std::string ctx = ns.name + "/" + std::string(builder_id(b));
+      const size_t n = acc.tree.nodes.size();
+      ASSERT_EQ(acc.skip_fixed.size(), n) << ctx;
+      ASSERT_EQ(acc.raycode_geo.size(), n) << ctx;
+      EXPECT_EQ(acc.layout_nodes(Method::RaycodeAxis), n) << ctx;
+      EXPECT_EQ(acc.layout_nodes(Method::Hapala), n) << ctx;
+      EXPECT_EQ(acc.layout_nodes(Method::SkipRandom), n) << ctx;
+      EXPECT_EQ(acc.layout_bytes(Method::RaycodeGeo), 32u * n) << ctx;
+      const SkipLayout skip = make_skip_layout(acc.tree, SkipOrder::Fixed);
+      const RayCodeLayout rc = make_raycode_layout(acc.tree, MaskPolicy::Axis);
+      // Both mappings are permutations of the tree's nodes.
+      for (const auto* map : {&skip.tree_node, &rc.tree_node}) {
+        std::vector<uint32_t> sorted = *map;
+        std::sort(sorted.begin(), sorted.end());
+        std::vector<uint32_t> iota(n);
+        std::iota(iota.begin(), iota.end(), 0u);
+        EXPECT_EQ(sorted, iota) << ctx;
+      }
+      for (uint32_t k = 0; k < n; ++k) {
+        const BinaryNode& t = acc.tree.nodes[skip.tree_node[k]];
+        if (t.is_leaf()) {
+          EXPECT_EQ(skip.nodes[k].index, t.first_ref);
+          EXPECT_EQ(skip.nodes[k].count, t.ref_count);
+        } else {
+          // Fixed order: child[0], the lower side of the split, is the next node.
+          EXPECT_EQ(skip.tree_node[k + 1], t.child[0]) << ctx;
+        }
+        const BinaryNode& r = acc.tree.nodes[rc.tree_node[k]];
+        const RayCodeNode& node = rc.nodes[k];
+        EXPECT_EQ(node.is_leaf(), r.is_leaf());
+        if (node.is_leaf()) {
+          EXPECT_EQ(node.first(), r.first_ref);
+          EXPECT_EQ(node.count(), r.ref_count);
+        } else {
+          EXPECT_EQ(node.mask(), raycode_axis_mask(uint32_t(r.split_axis))) << ctx;
+          EXPECT_EQ(rc.tree_node[node.first()], r.child[0]) << ctx;
+          EXPECT_EQ(rc.tree_node[node.first() + 1], r.child[1]) << ctx;
+        }
+      }
+    }
+  }
+}
+
+TEST(StacklessLayouts, SkipRandomIsASeededShuffle) {
+  const Accel acc = build_accel(make_procedural_scene("soup", 4000), Builder::Sah);
+  const SkipLayout a = make_skip_layout(acc.tree, SkipOrder::Random, 42);
+  const SkipLayout b = make_skip_layout(acc.tree, SkipOrder::Random, 42);
+  const SkipLayout c = make_skip_layout(acc.tree, SkipOrder::Random, 43);
+  EXPECT_EQ(a.tree_node, b.tree_node);
+  EXPECT_NE(a.tree_node, c.tree_node);
+  validate(a.nodes, uint32_t(acc.tree.refs.size()));
+  uint32_t inner = 0, swapped = 0;
+  for (size_t k = 0; k + 1 < a.nodes.size(); ++k) {
+    if (a.nodes[k].is_leaf()) continue;
+    ++inner;
+    swapped += a.tree_node[k + 1] == acc.tree.nodes[a.tree_node[k]].child[1];
+  }
+  // About half of the nodes have child 1 first (a fair coin: 5 sigma around one half).
+  EXPECT_NEAR(double(swapped), inner / 2.0, 5.0 * std::sqrt(inner / 4.0));
+}
+
+TEST(StacklessLayouts, EmptyTreeGivesEmptyLayouts) {
+  const BinaryTree empty;
+  EXPECT_TRUE(make_skip_layout(empty, SkipOrder::Fixed).nodes.empty());
+  EXPECT_TRUE(make_raycode_layout(empty, MaskPolicy::Geo).nodes.empty());
+  float tmax = INFINITY;
+  Counters<Counting> ctr;
+  const BoxRay br = make_box_ray({{0, 0, 0}, 0.f, {1, 0, 0}, INFINITY});
+  traverse_raycode<ClosestHit>(RayCodeView{}, br, 0.f, tmax, NoHit{}, ctr);
+  traverse_hapala<ClosestHit>(RayCodeView{}, br, 0.f, tmax, NoHit{}, ctr);
+  traverse_skip<ClosestHit>(SkipView{}, br, 0.f, tmax, NoHit{}, ctr);
+  EXPECT_EQ(ctr.c.node_visits, 0u);
+}
+
+// --- limits and validate() -----------------------------------------------------------------
+
+TEST(StacklessLayouts, LimitsAreCheckedWithAClearError) {
+  EXPECT_NO_THROW(check_raycode_limits(kRayCodeMaxNodes, kRayCodeMaxRefs, kMaxLeafRefs));
+  EXPECT_THROW(check_raycode_limits(uint64_t(kRayCodeMaxNodes) + 1, 1, 1), Error);
+  EXPECT_THROW(check_raycode_limits(1, uint64_t(kRayCodeMaxRefs) + 1, 1), Error);
+  EXPECT_THROW(check_raycode_limits(1, 1, kMaxLeafRefs + 1), Error);
+  BinaryTree t;
+  t.refs.assign(256, 0);
+  t.nodes.resize(1);
+  t.nodes[0] = {{{0, 0, 0}, {1, 1, 1}}, {0, 0}, 0, 256, -1};
+  try {
+    make_raycode_layout(t, MaskPolicy::Geo);
+    ADD_FAILURE() << "a 256-reference leaf was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("255"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(make_skip_layout(t, SkipOrder::Fixed), Error);
+  // The axis policy needs a split axis; geo does not.
+  BinaryTree noaxis = make_shape("balanced", 4);
+  noaxis.nodes[0].split_axis = -1;
+  EXPECT_THROW(make_raycode_layout(noaxis, MaskPolicy::Axis), Error);
+  EXPECT_NO_THROW(make_raycode_layout(noaxis, MaskPolicy::Geo));
+}
+
+TEST(StacklessLayouts, ValidateCatchesCorruption) {
+  const Accel acc = build_accel(make_procedural_scene("soup", 2000), Builder::Sah);
+  const uint32_t refs = uint32_t(acc.ref_tris.size());
+  const std::vector<RayCodeNode>& good = acc.raycode_axis;
+  ASSERT_GT(good.size(), 8u);
+  EXPECT_NO_THROW(validate(good, refs, MaskPolicy::Axis));
+  EXPECT_NO_THROW(validate(acc.raycode_geo, refs, MaskPolicy::Geo));
+  // A parent index that names another node.
+  for (uint32_t k : {1u, 2u, uint32_t(good.size() - 1)}) {
+    std::vector<RayCodeNode> bad = good;
+    bad[k].link = (bad[k].link & 0xFF000000u) | ((bad[k].parent() + 1) % uint32_t(bad.size()));
+    EXPECT_THROW(validate(bad, refs), Error) << "parent of node " << k;
+  }
+  {
+    std::vector<RayCodeNode> bad = good;
+    bad[0].link = (bad[0].link & 0xFF000000u) | 1u;  // the root with a parent
+    EXPECT_THROW(validate(bad, refs), Error);
+  }
+  // A mask that no policy gives (one bit flipped), and a geo mask that is not the centroids'.
+  const uint32_t inner = uint32_t(std::find_if(good.begin() + 1, good.end(), [](const RayCodeNode& n) {
+                                    return !n.is_leaf();
+                                  }) - good.begin());
+  ASSERT_LT(inner, good.size());
+  for (uint32_t bit : {0u, 3u, 7u}) {
+    std::vector<RayCodeNode> bad = good;
+    bad[inner].link ^= 1u << (24 + bit);
+    EXPECT_THROW(validate(bad, refs, MaskPolicy::Axis), Error) << "bit " << bit;
+    std::vector<RayCodeNode> badgeo = acc.raycode_geo;
+    badgeo[inner].link ^= 1u << (24 + bit);
+    EXPECT_THROW(validate(badgeo, refs, MaskPolicy::Geo), Error) << "bit " << bit;
+  }
+  // A leaf whose count (the mask bits of a leaf) is zero or runs past the references.
+  const uint32_t leaf = uint32_t(std::find_if(good.begin(), good.end(), [](const RayCodeNode& n) {
+                                   return n.is_leaf();
+                                 }) - good.begin());
+  {
+    std::vector<RayCodeNode> bad = good;
+    bad[leaf].link &= 0x00FFFFFFu;
+    EXPECT_THROW(validate(bad, refs), Error);
+    bad = good;
+    bad[leaf].index = 0x80000000u | (refs - 1);
+    bad[leaf].link |= 0xFF000000u;
+    EXPECT_THROW(validate(bad, refs), Error);
+  }
+  // Skip layout: a skip index one off, a leaf turned into an inner node.
+  const std::vector<SkipNode>& skip = acc.skip_fixed;
+  EXPECT_NO_THROW(validate(skip, refs));
+  for (int delta : {-1, 1}) {
+    std::vector<SkipNode> bad = skip;
+    bad[0].index += delta;
+    EXPECT_THROW(validate(bad, refs), Error);
+    bad = skip;
+    const auto it = std::find_if(bad.begin() + 1, bad.end(), [](const SkipNode& n) { return !n.is_leaf(); });
+    it->index += delta;
+    EXPECT_THROW(validate(bad, refs), Error);
+  }
+  {
+    std::vector<SkipNode> bad = skip;
+    const auto it = std::find_if(bad.begin(), bad.end(), [](const SkipNode& n) { return n.is_leaf(); });
+    it->count = 0;
+    EXPECT_THROW(validate(bad, refs), Error);
+  }
+}
+
+// --- the equivalence Hapala et al. claim ---------------------------------------------------
+
+TEST(StacklessTraversal, StackAxisRaycodeAxisAndHapalaTestTheSameBoxes) {
+  const std::vector<std::string> scenes = {"soup", "coplanar", "duplicated", "fan", "soup-1e4"};
+  size_t rays_checked = 0;
+  for (const auto& ns : test::adversarial_scenes()) {
+    if (std::find(scenes.begin(), scenes.end(), ns.name) == scenes.end() &&
+        ns.name.rfind("proc-", 0) != 0)
+      continue;
+    const std::vector<Ray> rays = test::test_rays(ns.scene, 600, 21);
+    for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+      const Accel acc = build_accel(ns.scene, b);
+      const TraceViews v = views_of(acc);
+      const std::vector<uint32_t> from_bvh = bvh32_tree_nodes(acc);
+      const std::vector<uint32_t> from_rc = make_raycode_layout(acc.tree, MaskPolicy::Axis).tree_node;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        Hit h0, h1, h2;
+        const auto s = tested_boxes<Method::StackAxis, ClosestHit>(v, rays[i], from_bvh, h0);
+        const auto r = tested_boxes<Method::RaycodeAxis, ClosestHit>(v, rays[i], from_rc, h1);
+        const auto h = tested_boxes<Method::Hapala, ClosestHit>(v, rays[i], from_rc, h2);
+        ASSERT_EQ(s, r) << ns.name << "/" << builder_id(b) << " ray " << i;
+        ASSERT_EQ(s, h) << ns.name << "/" << builder_id(b) << " ray " << i;
+        EXPECT_EQ(h0.t, h1.t);
+        EXPECT_EQ(h0.t, h2.t);
+        const auto sa = tested_boxes<Method::StackAxis, AnyHit>(v, rays[i], from_bvh, h0);
+        const auto ra = tested_boxes<Method::RaycodeAxis, AnyHit>(v, rays[i], from_rc, h1);
+        const auto ha = tested_boxes<Method::Hapala, AnyHit>(v, rays[i], from_rc, h2);
+        ASSERT_EQ(sa, ra) << ns.name << "/" << builder_id(b) << " any, ray " << i;
+        ASSERT_EQ(sa, ha) << ns.name << "/" << builder_id(b) << " any, ray " << i;
+        ++rays_checked;
+      }
+    }
+  }
+  EXPECT_GT(rays_checked, 5000u);
+}
+
+TEST(StacklessTraversal, CountersAreConsistent) {
+  const Scene s = make_procedural_scene("soup", 3000);
+  const Accel acc = build_accel(s, Builder::Sah);
+  const std::vector<Ray> rays = test::test_rays(s, 2000, 5);
+  std::vector<Hit> hits(rays.size());
+  std::vector<RayCounters> axis, hap, geo, skip, naive;
+  trace(acc, rays, hits, {.method = Method::RaycodeAxis, .threads = 1}, &axis);
+  trace(acc, rays, hits, {.method = Method::Hapala, .threads = 1}, &hap);
+  trace(acc, rays, hits, {.method = Method::RaycodeGeo, .threads = 1}, &geo);
+  trace(acc, rays, hits, {.method = Method::SkipFixed, .threads = 1}, &skip);
+  trace(acc, rays, hits, {.method = Method::StackNaive, .threads = 1}, &naive);
+  const uint32_t n = uint32_t(acc.raycode_axis.size());
+  for (size_t i = 0; i < rays.size(); ++i) {
+    // Same boxes; hapala fetches no parent after a near child, so it never fetches more.
+    EXPECT_EQ(axis[i].box_tests, hap[i].box_tests);
+    EXPECT_EQ(axis[i].parent_steps, hap[i].parent_steps);
+    EXPECT_LE(hap[i].node_visits, axis[i].node_visits);
+    // One box test per node made current; the rest of the visits are parent fetches.
+    EXPECT_GE(axis[i].node_visits, axis[i].box_tests + axis[i].parent_steps);
+    EXPECT_LE(axis[i].node_visits, 2 * n - 1);
+    EXPECT_LE(geo[i].node_visits, 2 * n - 1);
+    EXPECT_EQ(skip[i].node_visits, skip[i].box_tests);
+    EXPECT_EQ(skip[i].parent_steps, 0u);
+    EXPECT_EQ(naive[i].node_visits, naive[i].box_tests);
+  }
+}
+
+TEST(StacklessTraversal, StackRandomIsReproduciblePerSeed) {
+  const Scene s = make_procedural_scene("soup", 3000);
+  const Accel acc = build_accel(s, Builder::Sah);
+  const std::vector<Ray> rays = test::test_rays(s, 1000, 9);
+  std::vector<Hit> hits(rays.size());
+  std::vector<RayCounters> a, b, c;
+  trace(acc, rays, hits, {.method = Method::StackRandom, .threads = 1, .seed = 5}, &a);
+  trace(acc, rays, hits, {.method = Method::StackRandom, .threads = 0, .seed = 5}, &b);
+  trace(acc, rays, hits, {.method = Method::StackRandom, .threads = 1, .seed = 6}, &c);
+  size_t differ = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    EXPECT_EQ(a[i].box_tests, b[i].box_tests) << "ray " << i;  // independent of threads
+    differ += a[i].box_tests != c[i].box_tests;
+  }
+  EXPECT_GT(differ, rays.size() / 20);
+}
+
+// --- bounded loops -----------------------------------------------------------------------
+
+TEST(StacklessTraversal, LoopsAreBoundedOnAdversarialTrees) {
+  for (const std::string shape : {"caterpillar", "balanced", "random"}) {
+    for (uint32_t size : {1u, 2u, 3u, 65u, 1000u}) {
+      const BinaryTree t = make_shape(shape, size);
+      validate(t, 1);
+      const uint32_t n = uint32_t(t.nodes.size());
+      const RayCodeLayout rc = make_raycode_layout(t, MaskPolicy::Axis);
+      const RayCodeLayout geo = make_raycode_layout(t, MaskPolicy::Geo);
+      const SkipLayout skip = make_skip_layout(t, SkipOrder::Random, 7);
+      validate(rc.nodes, 1, MaskPolicy::Axis);
+      validate(geo.nodes, 1, MaskPolicy::Geo);
+      validate(skip.nodes, 1);
+      for (const Ray& r : octant_rays()) {
+        // Every box is the same and no leaf hits: the whole tree is walked.
+        const BoxRay br = make_box_ray(r);
+        float tmax = INFINITY;
+        Counters<Counting> a, h, g, s;
+        traverse_raycode<ClosestHit>(Accel::view(rc.nodes), br, 0.f, tmax, NoHit{}, a);
+        traverse_hapala<ClosestHit>(Accel::view(rc.nodes), br, 0.f, tmax, NoHit{}, h);
+        traverse_raycode<ClosestHit>(Accel::view(geo.nodes), br, 0.f, tmax, NoHit{}, g);
+        traverse_skip<ClosestHit>(Accel::view(skip.nodes), br, 0.f, tmax, NoHit{}, s);
+        const std::string ctx = shape + " " + std::to_string(size);
+        // Each node once, and one parent fetch per sibling move and per climb: exactly 2n − 1.
+        EXPECT_EQ(a.c.box_tests, n) << ctx;
+        EXPECT_EQ(a.c.node_visits, 2 * n - 1) << ctx;
+        EXPECT_EQ(a.c.parent_steps, (n - 1) / 2) << ctx;
+        EXPECT_EQ(g.c.node_visits, 2 * n - 1) << ctx;
+        EXPECT_EQ(h.c.box_tests, n) << ctx;
+        EXPECT_LE(h.c.node_visits, 2 * n - 1) << ctx;
+        EXPECT_EQ(s.c.box_tests, n) << ctx;
+      }
+    }
+  }
+}
+
+TEST(StacklessTraversal, CorruptedTreesTerminate) {
+  const BinaryTree t = make_shape("balanced", 64);
+  const RayCodeLayout rc = make_raycode_layout(t, MaskPolicy::Axis);
+  const SkipLayout skip = make_skip_layout(t, SkipOrder::Fixed);
+  const uint32_t n = uint32_t(rc.nodes.size());
+  std::mt19937_64 rng(17);
+  uint32_t caught = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // A parent index moved to another node in range (cycles included), or a skip index moved
+    // backwards: validate() rejects it, traversal still ends within its guard.
+    std::vector<RayCodeNode> bad = rc.nodes;
+    const uint32_t k = 1 + uint32_t(rng() % (n - 1));
+    const uint32_t p = uint32_t(rng() % n);
+    if (p == bad[k].parent()) continue;
+    bad[k].link = (bad[k].link & 0xFF000000u) | p;
+    EXPECT_THROW(validate(bad, 1), Error);
+    std::vector<SkipNode> bads = skip.nodes;
+    const auto inner = uint32_t(rng() % n);
+    if (!bads[inner].is_leaf()) bads[inner].index = uint32_t(rng() % (inner + 1));
+    for (const Ray& r : octant_rays()) {
+      const BoxRay br = make_box_ray(r);
+      float tmax = INFINITY;
+      Counters<Counting> a, h, s;
+      traverse_raycode<ClosestHit>(Accel::view(bad), br, 0.f, tmax, NoHit{}, a);
+      traverse_hapala<ClosestHit>(Accel::view(bad), br, 0.f, tmax, NoHit{}, h);
+      traverse_skip<ClosestHit>(Accel::view(bads), br, 0.f, tmax, NoHit{}, s);
+      EXPECT_LE(a.c.node_visits, 2 * n + 2);
+      EXPECT_LE(h.c.node_visits, 2 * n + 3);
+      EXPECT_LE(s.c.node_visits, 2 * n + 2);
+    }
+    ++caught;
+  }
+  EXPECT_GT(caught, 100u);
+}
