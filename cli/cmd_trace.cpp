@@ -9,6 +9,7 @@
 
 #include "common.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/gpu.hpp"
 #include "raycode/npy.hpp"
 #include "raycode/stats.hpp"
 #include "raycode/trace.hpp"
@@ -19,7 +20,7 @@ namespace {
 struct TraceArgs {
   std::string scene = kDefaultScene;
   std::string rays, out, stats;
-  std::string builder = "sah", method = "stack-dist", mode = "closest";
+  std::string builder = "sah", method = "stack-dist", mode = "closest", device = "cpu";
   uint32_t threads = 0, repeat = 3;
   uint64_t seed = 1;
   bool count = false, epo = false;
@@ -37,12 +38,16 @@ int run_trace(const TraceArgs& a) {
   const Builder builder = parse_builder(a.builder);
   const HitMode mode = parse_hit_mode(a.mode);
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
+  if (a.device != "cpu" && a.device != "gpu")
+    throw Error(fmt::format("unknown device '{}' (valid: cpu, gpu)", a.device));
+  const bool on_gpu = a.device == "gpu";
+  if (std::string why; on_gpu && !gpu_available(&why)) throw Error("--device gpu: " + why);
   const std::vector<Ray> rays = read_rays_npy(a.rays);
   check_rays(rays);
   const Scene scene = load_scene_cli(a.scene);
   const Accel accel = build_accel_cli(scene, builder, a.epo);
   const uint32_t threads = resolve_threads(a.threads);
-  const std::string device = cpu_device_name();
+  const std::string device = on_gpu ? "gpu: " + gpu_name() : cpu_device_name();
   nlohmann::json all = nlohmann::json::array();
   std::vector<Hit> hits(rays.size());
   for (Method m : methods) {
@@ -51,11 +56,14 @@ int run_trace(const TraceArgs& a) {
     s.scene = scene.name;
     s.mode = std::string(hit_mode_id(mode));
     s.device = device;
-    s.threads = threads;
+    s.threads = on_gpu ? 0 : threads;
     s.rays = rays.size();
     s.repeats = a.repeat;
-    s.seconds = best_seconds(a.repeat, [&] { trace(accel, rays, hits, to); },
-                             fmt::format("tracing {}", method_id(m)));
+    if (on_gpu)  // kernel time, best of the repeats (uploads and downloads not counted)
+      s.seconds = gpu_trace(accel, rays, hits, to, int(a.repeat)).kernel_ms * 1e-3;
+    else
+      s.seconds = best_seconds(a.repeat, [&] { trace(accel, rays, hits, to); },
+                               fmt::format("tracing {}", method_id(m)));
     if (a.count) {
       // The counting build runs separately, so the timed runs carry no counters.
       std::vector<RayCounters> ctr;
@@ -96,6 +104,8 @@ Command add_trace_command(CLI::App& app) {
                   "several methods write H.<method>.npy each and a JSON array of stats");
   sub->add_option("--mode", a->mode, "closest or any (default closest)");
   sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");
+  sub->add_option("--device", a->device,
+                  "cpu or gpu (CUDA; the same traversal headers; --count runs on the CPU)");
   sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
   sub->add_option("--seed", a->seed, "stack-random's per-ray order seed (default 1)");
   sub->add_flag("--count", a->count, "Also run the counting build: per-ray counters and the oracle");

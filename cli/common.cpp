@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -63,9 +65,21 @@ std::vector<uint32_t> parse_threads_list(const std::string& list) {
   return out;
 }
 
+// File scenes are cached as raycode's binary triangles in $RAYCODE_CACHE, else
+// $XDG_CACHE_HOME/raycode, else ~/.cache/raycode; RAYCODE_CACHE=off disables the cache.
+static std::filesystem::path scene_cache_dir() {
+  if (const char* c = std::getenv("RAYCODE_CACHE")) {
+    if (std::string_view(c) == "off") return {};
+    return c;
+  }
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "raycode";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "raycode";
+  return {};
+}
+
 Scene load_scene_cli(const std::string& spec) {
   Progress p(fmt::format("loading {}", spec));
-  return load_scene(spec);
+  return load_scene(spec, spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir());
 }
 
 Accel build_accel_cli(const Scene& scene, Builder builder, bool with_epo) {

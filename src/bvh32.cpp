@@ -5,16 +5,19 @@
 
 namespace raycode {
 
-std::vector<Bvh32Node> make_bvh32(const BinaryTree& tree) {
-  std::vector<Bvh32Node> out;
+NodeArray<Bvh32Node> make_bvh32(const BinaryTree& tree) {
+  NodeArray<Bvh32Node> out;
   if (tree.empty()) return out;
-  out.resize(tree.nodes.size());
-  // Breadth-free placement: each inner node's children get two adjacent fresh slots.
+  // Depth-first placement: each inner node's children get two adjacent fresh slots, pairs from
+  // kFirstPairIndex on (slot kPaddingNode stays an unvisited empty node).
+  const bool padded = tree.nodes.size() > 1;
+  out.resize(tree.nodes.size() + (padded ? 1 : 0));
+  if (padded) out[kPaddingNode] = Bvh32Node{Box3f::empty(), 0, 0};
   struct Item {
     uint32_t src, dst;
   };
   std::vector<Item> todo{{0, 0}};
-  uint32_t next = 1;
+  uint32_t next = padded ? kFirstPairIndex : 1;
   while (!todo.empty()) {
     const Item it = todo.back();
     todo.pop_back();
@@ -38,7 +41,7 @@ std::vector<Bvh32Node> make_bvh32(const BinaryTree& tree) {
   return out;
 }
 
-void validate(const std::vector<Bvh32Node>& nodes, uint32_t ref_count) {
+void validate(const NodeArray<Bvh32Node>& nodes, uint32_t ref_count) {
   if (nodes.empty()) return;
   std::vector<uint8_t> seen(nodes.size(), 0);
   struct Item {
@@ -50,6 +53,7 @@ void validate(const std::vector<Bvh32Node>& nodes, uint32_t ref_count) {
     todo.pop_back();
     if (k >= nodes.size()) throw Error(fmt::format("bvh32: node index {} out of range", k));
     if (seen[k]++) throw Error(fmt::format("bvh32: node {} reached twice", k));
+    if (k == kPaddingNode) throw Error("bvh32: the padding node is referenced as a child");
     if (depth > kMaxDepth) throw Error(fmt::format("bvh32: depth exceeds {}", kMaxDepth));
     const Bvh32Node& n = nodes[k];
     if (n.is_leaf()) {
@@ -68,7 +72,8 @@ void validate(const std::vector<Bvh32Node>& nodes, uint32_t ref_count) {
     }
   }
   for (size_t k = 0; k < nodes.size(); ++k)
-    if (!seen[k]) throw Error(fmt::format("bvh32: node {} unreachable", k));
+    if (!seen[k] && !(k == kPaddingNode && nodes.size() > 1))
+      throw Error(fmt::format("bvh32: node {} unreachable", k));
 }
 
 }  // namespace raycode

@@ -6,6 +6,21 @@
 // construction, memory is bounded up front, and no shared counter makes the tree depend on
 // thread timing. Subtrees are built by oneTBB tasks into their own node vectors and joined in
 // depth-first preorder, which numbers the nodes the same way a sequential build does.
+//
+// Speed (Sponza 66k triangles: ~510 ms → see the report in the header of build/sbvh.hpp):
+// - references are 32-byte PrimRefs and object splits use the SIMD centroid binning of
+//   build/sah_binning.hpp (the same code as build_sah);
+// - spatial binning works on 4-lane vectors (GCC/Clang vector extensions: SSE/AVX on x86, NEON
+//   on ARM, scalar elsewhere); a reference that lies inside one bin of an axis is added to that
+//   bin's box directly, only straddling ones are chopped, and their polygon is prepared once per
+//   axis (vertices sorted along it, edge slopes) so each crossed plane costs two fused
+//   multiply-adds per crossing edge;
+// - the three axes are binned in one pass over the references, and a reference's polygon is
+//   clipped to its box at most once per node (never for a whole triangle);
+// - nodes with few references use fewer spatial bins (kSmallNodeBins): the SAH gain of 32 bins
+//   is at the top of the tree, where the big overlapping triangles are cut.
+// Every bin is a union of boxes (min / max) and integer counts, so any merge order of the
+// parallel chunks gives bit-identical bins: the tree does not depend on the thread count.
 #include "raycode/build/sbvh.hpp"
 
 #include <fmt/format.h>
@@ -19,37 +34,60 @@
 #include <limits>
 #include <vector>
 
+#include "raycode/build/sah_binning.hpp"
 #include "raycode/core/error.hpp"
 
 namespace raycode {
+#ifdef SBVH_STATS
+std::atomic<uint64_t> g_refs, g_strad, g_planes, g_clipped, g_calls, g_tried[11], g_won[11], g_trefs[11];
+#define STAT(x) x
+#else
+#define STAT(x)
+#endif
 namespace {
 
 constexpr uint32_t kMaxBins = 256;
 constexpr uint32_t kParallelSubtree = 2048;   // refs from which the children are built as tasks
 constexpr uint32_t kParallelBinning = 16384;  // refs from which a node bins in chunks as tasks
 constexpr uint32_t kChunk = 4096;             // chunk size of parallel binning (fixed: determinism)
+// Nodes with fewer references than kSmallNode bin spatial splits into at most kSmallNodeBins
+// slabs. Measured on Sponza / Conference: build time −20 %, SAH cost unchanged to 0.1 %.
+constexpr uint32_t kSmallNode = 64;
+constexpr uint32_t kSmallNodeBins = 16;
 
-struct Ref {
-  Box3f box;     // the chopped box: bounds of triangle ∩ the half-spaces of its spatial splits
-  uint32_t tri;  // triangle index
+// A reference is a PrimRef: its chopped box (bounds of triangle ∩ the half-spaces of its spatial
+// splits), the triangle index in `id` and in `aux` 1 when it was chopped (so its box may be
+// smaller than the triangle's and the polygon must be clipped), 0 for a whole triangle.
+using Ref = PrimRef;
+
+// ---- 4-lane vectors ------------------------------------------------------------------------
+// Lane 3 is unused (kept 0 or ±inf consistently); all box math runs on lanes 0..2.
+typedef float V4 __attribute__((vector_size(16)));
+typedef int32_t I4 __attribute__((vector_size(16)));
+
+inline V4 v4(float x, float y, float z) { return V4{x, y, z, 0.f}; }
+inline V4 v4(Vec3f p) { return V4{p.x, p.y, p.z, 0.f}; }
+inline V4 splat(float x) { return V4{x, x, x, x}; }
+inline V4 vmin(V4 a, V4 b) { return b < a ? b : a; }
+inline V4 vmax(V4 a, V4 b) { return b > a ? b : a; }
+inline V4 load_lo(const Ref& r) { return V4{r.lo[0], r.lo[1], r.lo[2], 0.f}; }
+inline V4 load_hi(const Ref& r) { return V4{r.hi[0], r.hi[1], r.hi[2], 0.f}; }
+
+// An axis-aligned box as two vectors; empty = (+inf, −inf).
+struct VBox {
+  V4 lo = splat(INFINITY), hi = splat(-INFINITY);
+  void extend(V4 p) { lo = vmin(lo, p), hi = vmax(hi, p); }
+  void extend(const VBox& b) { lo = vmin(lo, b.lo), hi = vmax(hi, b.hi); }
+  bool is_empty() const { return !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]); }
+  Box3f box() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
+  static VBox of(const Box3f& b) { return {v4(b.lo), v4(b.hi)}; }
+  static VBox of(const Ref& r) { return {load_lo(r), load_hi(r)}; }
 };
-
-inline float centroid(const Box3f& b, int axis) {
-  return (b.lo[axis] + b.hi[axis]) * 0.5f;
+// Surface area of a non-empty box.
+inline float area(const VBox& b) {
+  const V4 e = b.hi - b.lo;
+  return 2.f * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0]);
 }
-
-// Storage for up to N objects left uninitialised (Vec3f and Box3f are implicit-lifetime
-// aggregates whose default member initialisers would otherwise zero every element): bins are
-// cleared for the k in use only, since clearing kMaxBins at every node cost more than the
-// binning itself, and a heap allocation per node nearly as much.
-template <class T, size_t N>
-struct Raw {
-  alignas(T) unsigned char bytes[N * sizeof(T)];
-  T* get() { return reinterpret_cast<T*>(bytes); }
-  const T* get() const { return reinterpret_cast<const T*>(bytes); }
-  T& operator[](size_t i) { return get()[i]; }
-  const T& operator[](size_t i) const { return get()[i]; }
-};
 
 // ---- triangle clipping ---------------------------------------------------------------------
 // A convex polygon: the triangle clipped by a box has at most 9 vertices. Rounding can, in
@@ -57,7 +95,7 @@ struct Raw {
 // the caller falls back to the conservative box (reference box ∩ slab).
 struct Poly {
   static constexpr int kCap = 16;
-  Raw<Vec3f, kCap> v;
+  Vec3f v[kCap];
   int n = 0;
 };
 
@@ -84,13 +122,12 @@ bool clip_poly(const Poly& p, int axis, float pos, bool upper, Poly& out) {
 
 // The triangle clipped to box, which for a reference is exactly triangle ∩ the half-spaces of
 // its spatial splits (those form a box containing the reference box). False on overflow or when
-// rounding emptied it.
-bool clip_to_box(const Triangle& t, const Box3f& box, Poly& out) {
+// rounding emptied it. Only the sides where the triangle sticks out are clipped.
+bool clip_to_box(const Triangle& t, const Box3f& tb, const Box3f& box, Poly& out) {
   out.n = 3;
   out.v[0] = t.v0;
   out.v[1] = t.v1;
   out.v[2] = t.v2;
-  const Box3f tb = t.bounds();
   Poly tmp;
   for (int a = 0; a < 3; ++a) {
     if (tb.lo[a] < box.lo[a]) {
@@ -105,95 +142,90 @@ bool clip_to_box(const Triangle& t, const Box3f& box, Poly& out) {
   return out.n > 0;
 }
 
-// Chops one reference's polygon along one axis into exact slab boxes. Each edge crossing a
-// plane contributes its crossing point to the slabs on both sides, each vertex to its slab.
-// Rounding is covered conservatively: boxes grow by a bound on the error of the crossing points
-// (relative to the triangle's coordinates, so independent of the scene scale) and are then cut
-// to the reference box and the slab, so they never leave the triangle's box. A box that came out
-// empty (rounding, or no polygon) is the conservative reference box ∩ slab.
+// One reference's polygon, ready to be chopped along one axis into exact slab boxes. Each edge
+// crossing a plane contributes its crossing point to the slabs on both sides, each vertex to its
+// slab. Crossing points are always computed from the original edge (never from an earlier
+// crossing), so rounding does not compound along a sweep of planes. Rounding is covered
+// conservatively: boxes grow by a bound on the error of the crossing points (relative to the
+// triangle's coordinates, so independent of the scene scale) and are then cut to the reference
+// box and the slab, so they never leave the triangle's box. A box that came out empty
+// (rounding, or no polygon) is the conservative reference box ∩ slab.
 class Chopper {
  public:
   // poly may be null: then every piece is the conservative box.
-  Chopper(const Poly* poly, const Box3f& ref, const Box3f& tri_box, int axis)
-      : poly_(poly), ref_(ref), axis_(axis) {
-    const Vec3f m = max(abs(tri_box.lo), abs(tri_box.hi));
-    err_ = m * (32.f * std::numeric_limits<float>::epsilon());
+  Chopper(const Poly* poly, const VBox& ref, V4 err, int axis)
+      : ref_(ref), err_(err), axis_(axis), exact_(poly != nullptr) {
+    amask_ = I4{axis == 0 ? -1 : 0, axis == 1 ? -1 : 0, axis == 2 ? -1 : 0, 0};
     if (!poly) return;
-    const int n = poly->n;
-    if (n == 3) {
-      // A whole triangle (the common case): vertices sorted along the axis; a plane strictly
-      // between the first and last cuts the long edge s0–s2 and one of the short edges.
-      Vec3f s0 = poly->v[0], s1 = poly->v[1], s2 = poly->v[2];
-      if (s1[axis] < s0[axis]) std::swap(s0, s1);
-      if (s2[axis] < s1[axis]) std::swap(s1, s2);
-      if (s1[axis] < s0[axis]) std::swap(s0, s1);
-      s_[0] = s0, s_[1] = s1, s_[2] = s2;
-      auto slope = [&](Vec3f a, Vec3f b) {
-        const float d = b[axis] - a[axis];
-        return d > 0.f ? (b - a) * (1.f / d) : Vec3f{};
-      };
-      d02_ = slope(s0, s2), d01_ = slope(s0, s1), d12_ = slope(s1, s2);
-      return;
-    }
-    for (int i = 0; i < n; ++i) {
-      const Vec3f a = poly->v[i], b = poly->v[i + 1 == n ? 0 : i + 1];
+    n_ = poly->n;
+    for (int i = 0; i < n_; ++i) vs_[i] = v4(poly->v[i]), vd_[i] = poly->v[i][axis];
+    // Edges that are not parallel to the planes: origin, slope per unit along the axis.
+    for (int i = 0; i < n_; ++i) {
+      const Vec3f a = poly->v[i], b = poly->v[i + 1 == n_ ? 0 : i + 1];
       const float da = a[axis], db = b[axis];
-      org_[i] = a;
-      elo_[i] = std::min(da, db);
-      ehi_[i] = std::max(da, db);
-      slope_[i] = ehi_[i] > elo_[i] ? (b - a) * (1.f / (db - da)) : Vec3f{};
+      if (da == db) continue;
+      org_[ne_] = v4(a);
+      oa_[ne_] = da;
+      slope_[ne_] = (v4(b) - v4(a)) * splat(1.f / (db - da));
+      elo_[ne_] = std::min(da, db);
+      ehi_[ne_] = std::max(da, db);
+      ++ne_;
     }
   }
-  // Box of the polygon's crossing points with the plane x[axis] = pos.
-  Box3f crossings(float pos) const {
-    Box3f x;
-    if (!poly_) return x;
-    const int a = axis_;
-    if (poly_->n == 3) {
-      if (!(pos > s_[0][a] && pos < s_[2][a])) return x;
-      Vec3f q1 = s_[0] + d02_ * (pos - s_[0][a]);
-      Vec3f q2 = pos < s_[1][a] ? s_[0] + d01_ * (pos - s_[0][a]) : s_[1] + d12_ * (pos - s_[1][a]);
-      q1[a] = q2[a] = pos;
-      x.extend(q1);
-      x.extend(q2);
-      return x;
+  // Box of the polygon's crossing points with the plane x[axis] = pos (lane axis = pos).
+  // Branch-free (masks): which edges cross a plane is unpredictable, and mispredictions
+  // dominated the cost of binning.
+  VBox crossings(float pos) const {
+    VBox x;
+    const V4 p = splat(pos);
+    for (int i = 0; i < ne_; ++i) {
+      const I4 in = (splat(elo_[i]) < p) & (p < splat(ehi_[i]));
+      V4 q = org_[i] + slope_[i] * splat(pos - oa_[i]);
+      q = amask_ ? p : q;  // exactly on the plane
+      x.lo = in ? vmin(x.lo, q) : x.lo;
+      x.hi = in ? vmax(x.hi, q) : x.hi;
     }
-    for (int i = 0; i < poly_->n; ++i)
-      if (elo_[i] < pos && pos < ehi_[i]) {
-        Vec3f q = org_[i] + slope_[i] * (pos - org_[i][a]);
-        q[a] = pos;
-        x.extend(q);
-      }
     return x;
   }
   // The piece in [lo, hi] on axis, given the crossing boxes at lo and hi (empty where lo / hi
-  // is the reference box's own bound).
-  Box3f piece(float lo, float hi, const Box3f& x_lo, const Box3f& x_hi) const {
-    Box3f slab = ref_;
-    slab.lo[axis_] = std::max(ref_.lo[axis_], lo);
-    slab.hi[axis_] = std::min(ref_.hi[axis_], hi);
-    if (!poly_) return slab;
-    Box3f b = join(x_lo, x_hi);
-    for (int i = 0; i < poly_->n; ++i) {
-      const float d = poly_->v[i][axis_];
-      if (d >= lo && d <= hi) b.extend(poly_->v[i]);
+  // is the reference box's own bound): those points and the vertices in [lo, hi].
+  VBox piece(float lo, float hi, const VBox& x_lo, const VBox& x_hi) const {
+    // (Lanes are selected by mask: writing one lane of a vector in memory stalls the next load.)
+    const V4 l = splat(lo), h = splat(hi);
+    const VBox slab = {amask_ ? vmax(ref_.lo, l) : ref_.lo, amask_ ? vmin(ref_.hi, h) : ref_.hi};
+    if (!exact_) return slab;
+    VBox b = x_lo;
+    b.extend(x_hi);
+    for (int i = 0; i < n_; ++i) {
+      const V4 d = splat(vd_[i]);
+      const I4 in = (d >= l) & (d <= h);
+      b.lo = in ? vmin(b.lo, vs_[i]) : b.lo;
+      b.hi = in ? vmax(b.hi, vs_[i]) : b.hi;
     }
     if (b.is_empty()) return slab;
-    b.lo = b.lo - err_;
-    b.hi = b.hi + err_;
-    b = intersection(b, slab);
+    b.lo = vmax(b.lo - err_, slab.lo);
+    b.hi = vmin(b.hi + err_, slab.hi);
     return b.is_empty() ? slab : b;
   }
 
  private:
-  const Poly* poly_;
-  Box3f ref_;
+  VBox ref_;
+  V4 err_;
   int axis_;
-  Vec3f err_;
-  Vec3f s_[3], d02_, d01_, d12_;        // triangle: sorted vertices, slopes per unit along the axis
-  Raw<Vec3f, Poly::kCap> org_, slope_;  // polygon: per edge
-  float elo_[Poly::kCap], ehi_[Poly::kCap];
+  I4 amask_;  // -1 in lane axis_, else 0
+  bool exact_;
+  int n_ = 0, ne_ = 0;
+  V4 vs_[Poly::kCap];  // vertices and their coordinate on the axis
+  float vd_[Poly::kCap];
+  V4 org_[Poly::kCap], slope_[Poly::kCap];  // edges: origin, slope per unit along the axis,
+  float oa_[Poly::kCap], elo_[Poly::kCap], ehi_[Poly::kCap];  // origin and range on the axis
 };
+
+// Bound on the rounding error of crossing points of triangle box tb (relative: scale-free).
+inline V4 crossing_error(const Box3f& tb) {
+  const Vec3f m = max(abs(tb.lo), abs(tb.hi));
+  return v4(m) * splat(32.f * std::numeric_limits<float>::epsilon());
+}
 
 // ---- memory accounting ---------------------------------------------------------------------
 struct MemCounter {
@@ -207,49 +239,49 @@ struct MemCounter {
   void sub(int64_t bytes) { now.fetch_sub(bytes); }
 };
 
-// ---- binning -------------------------------------------------------------------------------
-struct ObjBins {
-  uint32_t k = 0;
-  Raw<Box3f, 3 * kMaxBins> box;  // [axis * k + bin]
-  Raw<uint32_t, 3 * kMaxBins> count;
-  void clear(uint32_t bins) {
-    k = bins;
-    for (uint32_t i = 0; i < 3 * k; ++i) box[i] = Box3f{}, count[i] = 0;
-  }
-  void merge(const ObjBins& o) {
-    for (uint32_t i = 0; i < 3 * k; ++i) box[i].extend(o.box[i]), count[i] += o.count[i];
-  }
-};
-
+// ---- spatial bins --------------------------------------------------------------------------
+// Per axis and slab: the union of the chopped pieces in it, and how many references start
+// (enter) and end (exit) in it. Left uninitialised but for the k slabs in use (clear()).
 struct SpatialBins {
   uint32_t k = 0;
-  Raw<Box3f, 3 * kMaxBins> box;
-  Raw<uint32_t, 3 * kMaxBins> enter, exit;
+  V4 lo[3][kMaxBins], hi[3][kMaxBins];
+  uint32_t enter[3][kMaxBins], exit[3][kMaxBins];
   void clear(uint32_t bins) {
     k = bins;
-    for (uint32_t i = 0; i < 3 * k; ++i) box[i] = Box3f{}, enter[i] = exit[i] = 0;
+    for (int a = 0; a < 3; ++a)
+      for (uint32_t i = 0; i < k; ++i)
+        lo[a][i] = splat(INFINITY), hi[a][i] = splat(-INFINITY), enter[a][i] = exit[a][i] = 0;
+  }
+  void add(int a, uint32_t i, const VBox& b) {
+    lo[a][i] = vmin(lo[a][i], b.lo);
+    hi[a][i] = vmax(hi[a][i], b.hi);
   }
   void merge(const SpatialBins& o) {
-    for (uint32_t i = 0; i < 3 * k; ++i) {
-      box[i].extend(o.box[i]);
-      enter[i] += o.enter[i];
-      exit[i] += o.exit[i];
-    }
+    for (int a = 0; a < 3; ++a)
+      for (uint32_t i = 0; i < k; ++i) {
+        lo[a][i] = vmin(lo[a][i], o.lo[a][i]);
+        hi[a][i] = vmax(hi[a][i], o.hi[a][i]);
+        enter[a][i] += o.enter[a][i];
+        exit[a][i] += o.exit[a][i];
+      }
   }
 };
 
-// Maps a coordinate to one of k bins over [lo, lo + extent) per axis; the same function is used
-// for binning and for partitioning, so an object split's estimate is exact.
-struct BinMap {
-  Vec3f lo, scale;
+// Maps a coordinate to one of k slabs over [lo, lo + extent) per axis (scale 0 on a flat axis).
+struct SlabMap {
+  V4 lo, scale;
   uint32_t k = 0;
-  BinMap(const Box3f& b, uint32_t bins) : lo(b.lo), k(bins) {
+  SlabMap(const Box3f& b, uint32_t bins) : lo(v4(b.lo)), scale(splat(0.f)), k(bins) {
     const Vec3f e = b.extent();
     for (int a = 0; a < 3; ++a) scale[a] = e[a] > 0.f ? float(bins) / e[a] : 0.f;
   }
-  uint32_t bin(float x, int a) const {
-    const float f = (x - lo[a]) * scale[a];
-    return f <= 0.f ? 0u : std::min(k - 1, static_cast<uint32_t>(f));
+  // Slabs of the three coordinates of p: clamp(trunc((p − lo)·scale), 0, k − 1).
+  I4 slabs(V4 p) const {
+    const V4 f = (p - lo) * scale;
+    I4 b = __builtin_convertvector(f, I4);
+    const I4 top = I4{int(k) - 1, int(k) - 1, int(k) - 1, int(k) - 1};
+    b = b > top ? top : b;
+    return b < I4{} ? I4{} : b;
   }
 };
 
@@ -263,7 +295,7 @@ struct Split {
   float cost = std::numeric_limits<float>::infinity();  // C_trav·A + C_int·(A_L·N_L + A_R·N_R)
   int axis = -1;
   bool spatial = false;
-  uint32_t bin = 0;  // object: last bin of the lower side; spatial: index of the plane
+  uint32_t bin = 0;  // object: first bin of the upper side; spatial: index of the plane
   float pos = 0.f;   // spatial: plane position
   uint32_t nl = 0, nr = 0;
   Box3f bl, br;
@@ -309,9 +341,10 @@ class SbvhBuilder {
     for (uint32_t i = 0; i < n; ++i) {
       if (!tris_[i].is_finite())
         throw Error(fmt::format("sbvh: triangle {} has a non-finite vertex", i));
-      refs_[i] = {tris_[i].bounds(), i};
-      root.box.extend(refs_[i].box);
-      root.cbox.extend(refs_[i].box.center());
+      const Box3f b = tris_[i].bounds();
+      refs_[i] = PrimRef::make(b, i);
+      root.box.extend(b);
+      root.cbox.extend(b.center());
     }
     alpha_area_ = cfg_.alpha * root.box.area();
 
@@ -328,8 +361,8 @@ class SbvhBuilder {
       if (!nd.is_leaf()) continue;
       const uint32_t first = uint32_t(tree.refs.size());
       for (uint32_t i = nd.first_ref; i < nd.first_ref + nd.ref_count; ++i) {
-        tree.refs.push_back(refs_[i].tri);
-        tree.ref_boxes.push_back(refs_[i].box);
+        tree.refs.push_back(refs_[i].id);
+        tree.ref_boxes.push_back(refs_[i].box());
       }
       nd.first_ref = first;
     }
@@ -406,8 +439,11 @@ class SbvhBuilder {
       const float overlap = best.valid() ? intersection(best.bl, best.br).area() : INFINITY;
       if (overlap > alpha_area_) {
         const Split s = spatial_split(r);
-        if (s.valid() && s.cost < best.cost && uint64_t(s.nl) + s.nr <= uint64_t(r.cap) - r.begin)
+        STAT(g_tried[std::min(10u, ceil_log2(n))]++; g_trefs[std::min(10u, ceil_log2(n))] += n);
+        if (s.valid() && s.cost < best.cost && uint64_t(s.nl) + s.nr <= uint64_t(r.cap) - r.begin) {
+          STAT(g_won[std::min(10u, ceil_log2(n))]++);
           best = s;
+        }
       }
     }
     const float leaf_cost = ci_ * float(n) * area;
@@ -431,61 +467,42 @@ class SbvhBuilder {
   }
 
   // ---- object split ------------------------------------------------------------------------
-  void bin_objects(const BinMap& m, uint32_t b, uint32_t e, ObjBins& bins) const {
-    const uint32_t k = m.k;
-    bins.clear(k);
-    for (uint32_t i = b; i < e; ++i) {
-      const Box3f& box = refs_[i].box;
-      for (int a = 0; a < 3; ++a) {
-        const uint32_t j = a * k + m.bin(centroid(box, a), a);
-        bins.box[j].extend(box);
-        ++bins.count[j];
-      }
-    }
-  }
-
+  // Centroid binning and sweep of build/sah_binning.hpp (shared with build_sah). The sweep's
+  // cost lacks the C_trav·A(node) term, added here so object and spatial costs compare.
   [[gnu::noinline]] Split object_split(const Range& r) {
     Split best;
-    const uint32_t k = cfg_.sah.bins;
-    const BinMap m(r.cbox, k);
-    ObjBins bins;
+    const CentroidMap map(r.cbox, cfg_.sah.bins);
+    if (!map.any_usable()) return best;
+    ObjectBins bins;
     binned(
-        r, [&](uint32_t b, uint32_t e, ObjBins& out) { bin_objects(m, b, e, out); }, k, bins);
-    const float area = r.box.area();
-    Raw<Box3f, kMaxBins> rbox;
-    for (int a = 0; a < 3; ++a) {
-      if (m.scale[a] == 0.f) continue;
-      const Box3f* bb = bins.box.get() + a * k;
-      const uint32_t* bc = bins.count.get() + a * k;
-      Box3f acc;
-      for (uint32_t i = k - 1; i > 0; --i) rbox[i] = acc = join(acc, bb[i]);
-      Box3f lbox;
-      uint32_t nl = 0;
-      for (uint32_t i = 0; i + 1 < k; ++i) {
-        lbox.extend(bb[i]);
-        nl += bc[i];
-        const uint32_t nr = r.size() - nl;
-        if (nl == 0 || nr == 0) continue;
-        const float cost =
-            ct_ * area + ci_ * (lbox.area() * float(nl) + rbox[i + 1].area() * float(nr));
-        if (cost < best.cost) {
-          best.cost = cost;
-          best.axis = a;
-          best.bin = i;
-          best.nl = nl;
-          best.nr = nr;
-          best.bl = lbox;
-          best.br = rbox[i + 1];
-        }
-      }
+        r,
+        [&](uint32_t b, uint32_t e, ObjectBins& out) {
+          out.reset(map.bins);
+          out.add_range(refs_.data() + b, e - b, map);
+        },
+        bins);
+    const ObjectSplit s = sweep_object_bins(bins, map, cfg_.sah.costs);
+    if (!s.valid()) return best;
+    best.cost = ct_ * r.box.area() + s.cost;
+    best.axis = s.axis;
+    best.bin = s.pos;
+    best.nl = s.left_count;
+    best.nr = r.size() - s.left_count;
+    VBox bl, br;
+    for (uint32_t i = 0; i < map.bins; ++i) {
+      const CountedBox c = bins.bin_box(s.axis, i);
+      if (c.count == 0) continue;
+      (i < s.pos ? bl : br).extend(VBox::of(c.box()));
     }
+    best.bl = bl.box();
+    best.br = br.box();
     return best;
   }
 
   // Bins [r.begin, r.end) through f(b, e, bins): in fixed chunks as tasks for large nodes. Box
   // unions (min/max) and counts are exact in any order, so the result does not depend on it.
   template <class Bins, class F>
-  void binned(const Range& r, F f, uint32_t k, Bins& bins) {
+  void binned(const Range& r, F f, Bins& bins) {
     const uint32_t n = r.size();
     if (n < kParallelBinning) {
       f(r.begin, r.end, bins);
@@ -500,12 +517,14 @@ class SbvhBuilder {
     for (uint32_t c = 1; c < chunks; ++c) bins.merge(part[c]);
   }
 
+  // Partition by the same bin function the binning used (CentroidMap::bins3), so the counts and
+  // boxes of the sweep are exactly those of the children.
   void perform_object(const Range& r, const Split& s, Range& lo, Range& hi) {
-    const BinMap m(r.cbox, cfg_.sah.bins);
+    const CentroidMap map(r.cbox, cfg_.sah.bins);
     const int a = s.axis;
     auto* first = refs_.data() + r.begin;
     auto* mid = std::partition(first, refs_.data() + r.end,
-                               [&](const Ref& x) { return m.bin(centroid(x.box, a), a) <= s.bin; });
+                               [&](const Ref& x) { return map.bin(x, a) < s.bin; });
     const uint32_t nl = uint32_t(mid - first);
     finish(r, nl, r.size() - nl, lo, hi, s.bl, s.br);
   }
@@ -518,13 +537,13 @@ class SbvhBuilder {
     const int a = axis;
     std::nth_element(refs_.begin() + r.begin, refs_.begin() + r.begin + nl, refs_.begin() + r.end,
                      [&](const Ref& x, const Ref& y) {
-                       const float cx = centroid(x.box, a), cy = centroid(y.box, a);
-                       return cx < cy || (cx == cy && x.tri < y.tri);
+                       const float cx = x.center(a), cy = y.center(a);
+                       return cx < cy || (cx == cy && x.id < y.id);
                      });
-    Box3f bl, br;
-    for (uint32_t i = r.begin; i < r.begin + nl; ++i) bl.extend(refs_[i].box);
-    for (uint32_t i = r.begin + nl; i < r.end; ++i) br.extend(refs_[i].box);
-    finish(r, nl, r.size() - nl, lo, hi, bl, br);
+    VBox bl, br;
+    for (uint32_t i = r.begin; i < r.begin + nl; ++i) bl.extend(VBox::of(refs_[i]));
+    for (uint32_t i = r.begin + nl; i < r.end; ++i) br.extend(VBox::of(refs_[i]));
+    finish(r, nl, r.size() - nl, lo, hi, bl.box(), br.box());
   }
 
   // The lower side is at refs[r.begin, +nl), the upper at refs[r.begin + nl, +nr): hand out the
@@ -549,48 +568,61 @@ class SbvhBuilder {
     hi.cbox = centroid_bounds(hi);
   }
 
+  // Bounds of the box centres, computed like PrimRef::center (lo/2 + hi/2).
   Box3f centroid_bounds(const Range& r) const {
-    Box3f c;
-    for (uint32_t i = r.begin; i < r.end; ++i) c.extend(refs_[i].box.center());
-    return c;
+    VBox c;
+    for (uint32_t i = r.begin; i < r.end; ++i)
+      c.extend(load_lo(refs_[i]) * splat(0.5f) + load_hi(refs_[i]) * splat(0.5f));
+    return c.box();
   }
 
   // ---- spatial split -----------------------------------------------------------------------
-  // Plane j (1 <= j < k) of the spatial bins of box along axis a.
+  // Plane j (0 <= j <= k) of the spatial bins of box along axis a.
   static float plane(const Box3f& box, int a, uint32_t j, uint32_t k) {
     return box.lo[a] + box.extent()[a] * (float(j) / float(k));
   }
 
   using Planes = float[3][kMaxBins + 1];
 
-  void bin_spatial(const Planes& planes, const BinMap& m, uint32_t b, uint32_t e,
+  // Bins the references [b, e) on all three axes in one pass. Per axis, a reference inside one
+  // slab adds its box to that slab; one that straddles planes is chopped at each plane it
+  // crosses (exact boxes of triangle ∩ slab), its polygon clipped to its box at most once.
+  void bin_spatial(const Planes& planes, const SlabMap& m, uint32_t b, uint32_t e,
                    SpatialBins& bins) const {
-    const uint32_t k = m.k;
-    bins.clear(k);
+    bins.clear(m.k);
     Poly base;
+    STAT(g_refs += e - b);
     for (uint32_t i = b; i < e; ++i) {
       const Ref& ref = refs_[i];
-      const Triangle& tri = tris_[ref.tri];
-      bool clipped = false, exact = true;
+      const VBox rb = VBox::of(ref);
+      const I4 s0 = m.slabs(rb.lo), s1 = m.slabs(rb.hi);
+      bool prepared = false, exact = true;
+      V4 err{};
       for (int a = 0; a < 3; ++a) {
         if (m.scale[a] == 0.f) continue;
-        Box3f* bb = bins.box.get() + a * k;
-        const uint32_t b0 = m.bin(ref.box.lo[a], a), b1 = m.bin(ref.box.hi[a], a);
+        const uint32_t b0 = uint32_t(s0[a]), b1 = uint32_t(s1[a]);
         if (b0 == b1) {
-          bb[b0].extend(ref.box);
-          ++bins.enter[a * k + b0];
-          ++bins.exit[a * k + b0];
+          bins.add(a, b0, rb);
+          ++bins.enter[a][b0];
+          ++bins.exit[a][b0];
           continue;
         }
-        // Chop the reference at each plane it crosses: exact boxes of triangle ∩ slab.
-        if (!clipped) {
-          exact = clip_to_box(tri, ref.box, base);
-          clipped = true;
+        if (!prepared) {
+          const Triangle& tri = tris_[ref.id];
+          const Box3f tb = tri.bounds();
+          err = crossing_error(tb);
+          if (ref.aux == 0) {  // a whole triangle: its polygon is the triangle itself
+            base.n = 3, base.v[0] = tri.v0, base.v[1] = tri.v1, base.v[2] = tri.v2;
+          } else {
+            exact = clip_to_box(tri, tb, ref.box(), base);
+          }
+          prepared = true;
         }
-        const Chopper chop(exact ? &base : nullptr, ref.box, tri.bounds(), a);
-        float lo = ref.box.lo[a];
-        const float hi = ref.box.hi[a];
-        Box3f x_lo;
+        const Chopper chop(exact ? &base : nullptr, rb, err, a);
+        STAT(++g_strad; g_planes += b1 - b0; g_clipped += ref.aux);
+        float lo = ref.lo[a];
+        const float hi = ref.hi[a];
+        VBox x_lo;
         uint32_t j = b0;
         int entry = -1;
         for (uint32_t bi = b0; bi < b1; ++bi) {
@@ -600,54 +632,63 @@ class SbvhBuilder {
             continue;
           }
           if (pos >= hi) break;  // rounding: the rest lies in bin bi
-          const Box3f x = chop.crossings(pos);
-          bb[bi].extend(chop.piece(lo, pos, x_lo, x));
+          const VBox x = chop.crossings(pos);
+          bins.add(a, bi, chop.piece(lo, pos, x_lo, x));
           if (entry < 0) entry = int(bi);
           x_lo = x;
           lo = pos;
           j = bi + 1;
         }
-        bb[j].extend(chop.piece(lo, hi, x_lo, Box3f{}));
-        ++bins.enter[a * k + (entry < 0 ? j : uint32_t(entry))];
-        ++bins.exit[a * k + j];
+        bins.add(a, j, chop.piece(lo, hi, x_lo, VBox{}));
+        ++bins.enter[a][entry < 0 ? j : uint32_t(entry)];
+        ++bins.exit[a][j];
       }
     }
   }
 
   [[gnu::noinline]] Split spatial_split(const Range& r) {
     Split best;
-    const uint32_t k = cfg_.spatial_bins;
-    const BinMap m(r.box, k);
+    STAT(++g_calls);
+    static const uint32_t kSN = getenv("SN") ? atoi(getenv("SN")) : kSmallNode;
+    static const uint32_t kSB = getenv("SB") ? atoi(getenv("SB")) : kSmallNodeBins;
+    static const uint32_t kSN2 = getenv("SN2") ? atoi(getenv("SN2")) : 0;
+    static const uint32_t kSB2 = getenv("SB2") ? atoi(getenv("SB2")) : 8;
+    uint32_t k =
+        r.size() < kSN ? std::min(cfg_.spatial_bins, kSB) : cfg_.spatial_bins;
+    if (r.size() < kSN2) k = std::min(k, kSB2);
+    const SlabMap m(r.box, k);
     Planes planes;
     for (int a = 0; a < 3; ++a)
       for (uint32_t j = 0; j <= k; ++j) planes[a][j] = plane(r.box, a, j, k);
     SpatialBins bins;
     binned(
-        r, [&](uint32_t b, uint32_t e, SpatialBins& out) { bin_spatial(planes, m, b, e, out); }, k,
+        r, [&](uint32_t b, uint32_t e, SpatialBins& out) { bin_spatial(planes, m, b, e, out); },
         bins);
     const float area = r.box.area();
-    Raw<Box3f, kMaxBins> rbox;
-    Raw<uint32_t, kMaxBins> rcount;
+    V4 rlo[kMaxBins], rhi[kMaxBins];  // suffix unions (uninitialised: only [1, k) is used)
+    uint32_t rcount[kMaxBins];
     for (int a = 0; a < 3; ++a) {
       if (m.scale[a] == 0.f) continue;
-      const Box3f* bb = bins.box.get() + a * k;
-      Box3f acc;
+      VBox acc;
       uint32_t cnt = 0;
       for (uint32_t i = k - 1; i > 0; --i) {
-        rbox[i] = acc = join(acc, bb[i]);
-        rcount[i] = cnt += bins.exit[a * k + i];
+        acc.lo = vmin(acc.lo, bins.lo[a][i]);
+        acc.hi = vmax(acc.hi, bins.hi[a][i]);
+        rlo[i] = acc.lo, rhi[i] = acc.hi;
+        rcount[i] = cnt += bins.exit[a][i];
       }
-      Box3f lbox;
+      VBox lbox;
       uint32_t nl = 0;
       for (uint32_t i = 0; i + 1 < k; ++i) {
-        lbox.extend(bb[i]);
-        nl += bins.enter[a * k + i];
+        lbox.lo = vmin(lbox.lo, bins.lo[a][i]);
+        lbox.hi = vmax(lbox.hi, bins.hi[a][i]);
+        nl += bins.enter[a][i];
         const uint32_t nr = rcount[i + 1];
         if (nl == 0 || nr == 0) continue;
         const float pos = planes[a][i + 1];
         if (!(pos > r.box.lo[a] && pos < r.box.hi[a])) continue;
         const float cost =
-            ct_ * area + ci_ * (lbox.area() * float(nl) + rbox[i + 1].area() * float(nr));
+            ct_ * area + ci_ * (area_of(lbox) * float(nl) + area_of({rlo[i + 1], rhi[i + 1]}) * float(nr));
         if (cost < best.cost) {
           best.cost = cost;
           best.axis = a;
@@ -656,13 +697,17 @@ class SbvhBuilder {
           best.pos = pos;
           best.nl = nl;
           best.nr = nr;
-          best.bl = lbox;
-          best.br = rbox[i + 1];
+          best.bl = lbox.box();
+          best.br = VBox{rlo[i + 1], rhi[i + 1]}.box();
         }
       }
     }
     return best;
   }
+
+  // Area of a bin union that holds references (never empty when its count is non-zero), 0 if
+  // empty anyway (like Box3f::area).
+  static float area_of(const VBox& b) { return b.is_empty() ? 0.f : area(b); }
 
   // Splits at s.pos with reference unsplitting (paper §4.4): a straddling reference goes whole
   // to one side when C_1 = A(B_1 ∪ B)·N_1 + A(B_2)·(N_2 − 1) or C_2 (mirrored) beats
@@ -675,7 +720,7 @@ class SbvhBuilder {
     // Three-way partition: [lower only | straddling | upper only].
     uint32_t ls = r.begin, i = r.begin, rs = r.end;
     while (i < rs) {
-      const Box3f& b = refs_[i].box;
+      const Ref& b = refs_[i];
       if (b.hi[a] <= pos)
         std::swap(refs_[i++], refs_[ls++]);
       else if (b.lo[a] >= pos)
@@ -683,9 +728,9 @@ class SbvhBuilder {
       else
         ++i;
     }
-    Box3f bl, br;
-    for (uint32_t j = r.begin; j < ls; ++j) bl.extend(refs_[j].box);
-    for (uint32_t j = rs; j < r.end; ++j) br.extend(refs_[j].box);
+    VBox bl, br;
+    for (uint32_t j = r.begin; j < ls; ++j) bl.extend(VBox::of(refs_[j]));
+    for (uint32_t j = rs; j < r.end; ++j) br.extend(VBox::of(refs_[j]));
     const float a1 = s.bl.area(), a2 = s.br.area();
     const float n1 = float(s.nl), n2 = float(s.nr);
     const float c_split = a1 * n1 + a2 * n2;
@@ -698,30 +743,34 @@ class SbvhBuilder {
     Poly base;
     for (uint32_t j = ls; j < rs; ++j) {
       const Ref ref = refs_[j];
-      const float c1 = join(s.bl, ref.box).area() * n1 + a2 * (n2 - 1.f);
-      const float c2 = a1 * (n1 - 1.f) + join(s.br, ref.box).area() * n2;
+      const Box3f rb = ref.box();
+      const float c1 = join(s.bl, rb).area() * n1 + a2 * (n2 - 1.f);
+      const float c2 = a1 * (n1 - 1.f) + join(s.br, rb).area() * n2;
       int side;  // 0 lower, 1 upper, 2 both
       if (room > 0 && c_split <= c1 && c_split <= c2)
         side = 2;
       else
         side = c1 <= c2 ? 0 : 1;
       if (side == 2) {
-        const Triangle& tri = tris_[ref.tri];
-        const bool exact = clip_to_box(tri, ref.box, base);
-        const Chopper chop(exact ? &base : nullptr, ref.box, tri.bounds(), a);
-        const Box3f x = chop.crossings(pos);
-        Ref l{chop.piece(-INFINITY, pos, Box3f{}, x), ref.tri};
-        Ref u{chop.piece(pos, INFINITY, x, Box3f{}), ref.tri};
-        bl.extend(l.box);
-        br.extend(u.box);
+        const Triangle& tri = tris_[ref.id];
+        const Box3f tb = tri.bounds();
+        const bool exact = clip_to_box(tri, tb, rb, base);
+        const Chopper chop(exact ? &base : nullptr, VBox::of(ref), crossing_error(tb), a);
+        const VBox x = chop.crossings(pos);
+        const VBox pl = chop.piece(-INFINITY, pos, VBox{}, x);
+        const VBox pu = chop.piece(pos, INFINITY, x, VBox{});
+        Ref l = PrimRef::make(pl.box(), ref.id), u = PrimRef::make(pu.box(), ref.id);
+        l.aux = u.aux = 1;
+        bl.extend(pl);
+        br.extend(pu);
         refs_[w++] = l;
         upper.push_back(u);
         --room;
       } else if (side == 0) {
-        bl.extend(ref.box);
+        bl.extend(VBox::of(ref));
         refs_[w++] = ref;
       } else {
-        br.extend(ref.box);
+        br.extend(VBox::of(ref));
         upper.push_back(ref);
       }
     }
@@ -741,8 +790,8 @@ class SbvhBuilder {
       hi.cap = r.cap;
       std::copy(upper.begin(), upper.end(), refs_.begin() + hi.begin);
       lo.depth = hi.depth = r.depth + 1;
-      lo.box = bl;
-      hi.box = br;
+      lo.box = bl.box();
+      hi.box = br.box();
       lo.cbox = centroid_bounds(lo);
       hi.cbox = centroid_bounds(hi);
     }

@@ -71,13 +71,13 @@ SkipLayout make_skip_layout(const BinaryTree& tree, SkipOrder order, uint64_t se
   return out;
 }
 
-void validate(const std::vector<SkipNode>& nodes, uint32_t ref_count) {
+void validate(const NodeArray<SkipNode>& nodes, uint32_t ref_count) {
   if (nodes.empty()) return;
   const uint64_t n = nodes.size();
   // Recursive descent over the depth-first array: subtree(k) returns the index after the
   // subtree rooted at k. Depth is limited, so a corrupted array cannot recurse deeply.
   struct Walker {
-    const std::vector<SkipNode>& nodes;
+    const NodeArray<SkipNode>& nodes;
     uint32_t ref_count;
     uint64_t subtree(uint64_t k, uint32_t depth) const {
       if (k >= nodes.size())
@@ -128,15 +128,21 @@ RayCodeLayout make_raycode_layout(const BinaryTree& tree, MaskPolicy policy) {
   uint32_t max_leaf = 0;
   for (const BinaryNode& n : tree.nodes) max_leaf = std::max(max_leaf, n.ref_count);
   check_raycode_limits(tree.nodes.size(), tree.refs.size(), max_leaf);
-  out.nodes.resize(tree.nodes.size());
-  out.tree_node.assign(tree.nodes.size(), 0);
+  // Slot kPaddingNode is an unvisited empty leaf so that pairs start at even indices.
+  const bool padded = tree.nodes.size() > 1;
+  out.nodes.resize(tree.nodes.size() + (padded ? 1 : 0));
+  out.tree_node.assign(out.nodes.size(), 0);
+  if (padded) {
+    out.nodes[kPaddingNode] = RayCodeNode{Box3f::empty(), 0x80000000u, kRayCodeNoParent};
+    out.tree_node[kPaddingNode] = kNoTreeNode;
+  }
   // The placement of make_bvh32: depth-first, each inner node's children in two adjacent fresh
   // slots, child 0 first. So siblings share a cache line pair and k's subtree is near k.
   struct Item {
     uint32_t src, dst, parent;
   };
   std::vector<Item> todo{{0, 0, kRayCodeNoParent}};
-  uint32_t next = 1;
+  uint32_t next = padded ? kFirstPairIndex : 1;
   while (!todo.empty()) {
     const Item it = todo.back();
     todo.pop_back();
@@ -170,7 +176,7 @@ RayCodeLayout make_raycode_layout(const BinaryTree& tree, MaskPolicy policy) {
   return out;
 }
 
-void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count) {
+void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count) {
   if (nodes.empty()) return;
   if (nodes.size() > kRayCodeMaxNodes)
     throw Error(fmt::format("ray-code layout: {} nodes exceed the limit of {}", nodes.size(),
@@ -186,6 +192,7 @@ void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count) {
     const auto [k, depth] = todo.back();
     todo.pop_back();
     if (seen[k]++) throw Error(fmt::format("ray-code layout: node {} reached twice", k));
+    if (k == kPaddingNode) throw Error("ray-code layout: the padding node is referenced as a child");
     if (depth > kMaxDepth) throw Error(fmt::format("ray-code layout: depth exceeds {}", kMaxDepth));
     const RayCodeNode& n = nodes[k];
     if (n.is_leaf()) {
@@ -207,14 +214,15 @@ void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count) {
     }
   }
   for (size_t k = 0; k < nodes.size(); ++k)
-    if (!seen[k]) throw Error(fmt::format("ray-code layout: node {} unreachable", k));
+    if (!seen[k] && !(k == kPaddingNode && nodes.size() > 1))
+      throw Error(fmt::format("ray-code layout: node {} unreachable", k));
 }
 
-void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy) {
+void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy) {
   validate(nodes, ref_count);
   for (size_t k = 0; k < nodes.size(); ++k) {
     const RayCodeNode& n = nodes[k];
-    if (n.is_leaf()) continue;
+    if (n.is_leaf() || (k == kPaddingNode && nodes.size() > 1)) continue;
     const uint32_t m = n.mask();
     const bool ok = policy == MaskPolicy::Axis
                         ? (m == 0xAAu || m == 0xCCu || m == 0xF0u)

@@ -162,7 +162,7 @@ TEST(RayCodeMask, SeedExampleSplitXDirectionMinusPlusMinusSwaps) {
   t.nodes[1] = {{{0, 0, 0}, {1, 1, 1}}, {0, 0}, 0, 1, -1};
   t.nodes[2] = {{{1, 0, 0}, {2, 1, 1}}, {0, 0}, 1, 1, -1};
   const RayCodeLayout lay = make_raycode_layout(t, MaskPolicy::Axis);
-  ASSERT_EQ(lay.nodes.size(), 3u);
+  ASSERT_EQ(lay.nodes.size(), 4u);  // root, the padding node, the pair
   EXPECT_EQ(lay.nodes[0].mask(), 0xAAu);
   EXPECT_EQ(lay.nodes[0].first_child(c), lay.nodes[0].first() + 1);
   EXPECT_EQ(lay.tree_node[lay.nodes[0].first_child(c)], 2u);
@@ -204,6 +204,7 @@ TEST(RayCodeMask, GeoAgreesWithAxisForWellSeparatedChildren) {
     const RayCodeLayout geo = make_raycode_layout(acc.tree, MaskPolicy::Geo);
     uint32_t separated = 0;
     for (size_t k = 0; k < geo.nodes.size(); ++k) {
+      if (geo.tree_node[k] == kNoTreeNode) continue;  // the padding node
       const BinaryNode& n = acc.tree.nodes[geo.tree_node[k]];
       if (n.is_leaf()) continue;
       const Vec3f d = acc.tree.nodes[n.child[1]].box.center() - acc.tree.nodes[n.child[0]].box.center();
@@ -226,31 +227,40 @@ TEST(StacklessLayouts, ConversionsKeepTheTreeOnEveryBuilder) {
       const Accel acc = build_accel(ns.scene, b);  // converts and validates every layout
       const std::string ctx = ns.name + "/" + std::string(builder_id(b));
       const size_t n = acc.tree.nodes.size();
+      const size_t padded = n > 1 ? n + 1 : n;  // the ray-code layout's padding node
       ASSERT_EQ(acc.skip_fixed.size(), n) << ctx;
-      ASSERT_EQ(acc.raycode_geo.size(), n) << ctx;
-      EXPECT_EQ(acc.layout_nodes(Method::RaycodeAxis), n) << ctx;
-      EXPECT_EQ(acc.layout_nodes(Method::Hapala), n) << ctx;
+      ASSERT_EQ(acc.raycode_geo.size(), padded) << ctx;
+      EXPECT_EQ(acc.layout_nodes(Method::RaycodeAxis), padded) << ctx;
+      EXPECT_EQ(acc.layout_nodes(Method::Hapala), padded) << ctx;
       EXPECT_EQ(acc.layout_nodes(Method::SkipRandom), n) << ctx;
-      EXPECT_EQ(acc.layout_bytes(Method::RaycodeGeo), 32u * n) << ctx;
+      EXPECT_EQ(acc.layout_bytes(Method::RaycodeGeo), 32u * padded) << ctx;
       const SkipLayout skip = make_skip_layout(acc.tree, SkipOrder::Fixed);
       const RayCodeLayout rc = make_raycode_layout(acc.tree, MaskPolicy::Axis);
-      // Both mappings are permutations of the tree's nodes.
+      if (n > 1) {
+        EXPECT_EQ(rc.tree_node[kPaddingNode], kNoTreeNode) << ctx;
+        EXPECT_EQ(rc.nodes[kPaddingNode].parent(), kRayCodeNoParent) << ctx;
+      }
+      // Both mappings are permutations of the tree's nodes (besides the padding node).
       for (const auto* map : {&skip.tree_node, &rc.tree_node}) {
         std::vector<uint32_t> sorted = *map;
+        std::erase(sorted, kNoTreeNode);
         std::sort(sorted.begin(), sorted.end());
         std::vector<uint32_t> iota(n);
         std::iota(iota.begin(), iota.end(), 0u);
         EXPECT_EQ(sorted, iota) << ctx;
       }
-      for (uint32_t k = 0; k < n; ++k) {
-        const BinaryNode& t = acc.tree.nodes[skip.tree_node[k]];
-        if (t.is_leaf()) {
-          EXPECT_EQ(skip.nodes[k].index, t.first_ref);
-          EXPECT_EQ(skip.nodes[k].count, t.ref_count);
-        } else {
-          // Fixed order: child[0], the lower side of the split, is the next node.
-          EXPECT_EQ(skip.tree_node[k + 1], t.child[0]) << ctx;
+      for (uint32_t k = 0; k < padded; ++k) {
+        if (k < n) {
+          const BinaryNode& t = acc.tree.nodes[skip.tree_node[k]];
+          if (t.is_leaf()) {
+            EXPECT_EQ(skip.nodes[k].index, t.first_ref);
+            EXPECT_EQ(skip.nodes[k].count, t.ref_count);
+          } else {
+            // Fixed order: child[0], the lower side of the split, is the next node.
+            EXPECT_EQ(skip.tree_node[k + 1], t.child[0]) << ctx;
+          }
         }
+        if (rc.tree_node[k] == kNoTreeNode) continue;
         const BinaryNode& r = acc.tree.nodes[rc.tree_node[k]];
         const RayCodeNode& node = rc.nodes[k];
         EXPECT_EQ(node.is_leaf(), r.is_leaf());
@@ -326,18 +336,18 @@ TEST(StacklessLayouts, LimitsAreCheckedWithAClearError) {
 TEST(StacklessLayouts, ValidateCatchesCorruption) {
   const Accel acc = build_accel(make_procedural_scene("soup", 2000), Builder::Sah);
   const uint32_t refs = uint32_t(acc.ref_tris.size());
-  const std::vector<RayCodeNode>& good = acc.raycode_axis;
+  const NodeArray<RayCodeNode>& good = acc.raycode_axis;
   ASSERT_GT(good.size(), 8u);
   EXPECT_NO_THROW(validate(good, refs, MaskPolicy::Axis));
   EXPECT_NO_THROW(validate(acc.raycode_geo, refs, MaskPolicy::Geo));
   // A parent index that names another node.
-  for (uint32_t k : {1u, 2u, uint32_t(good.size() - 1)}) {
-    std::vector<RayCodeNode> bad = good;
+  for (uint32_t k : {2u, 3u, uint32_t(good.size() - 1)}) {  // node 1 is the padding node
+    NodeArray<RayCodeNode> bad = good;
     bad[k].link = (bad[k].link & 0xFF000000u) | ((bad[k].parent() + 1) % uint32_t(bad.size()));
     EXPECT_THROW(validate(bad, refs), Error) << "parent of node " << k;
   }
   {
-    std::vector<RayCodeNode> bad = good;
+    NodeArray<RayCodeNode> bad = good;
     bad[0].link = (bad[0].link & 0xFF000000u) | 1u;  // the root with a parent
     EXPECT_THROW(validate(bad, refs), Error);
   }
@@ -347,19 +357,19 @@ TEST(StacklessLayouts, ValidateCatchesCorruption) {
                                   }) - good.begin());
   ASSERT_LT(inner, good.size());
   for (uint32_t bit : {0u, 3u, 7u}) {
-    std::vector<RayCodeNode> bad = good;
+    NodeArray<RayCodeNode> bad = good;
     bad[inner].link ^= 1u << (24 + bit);
     EXPECT_THROW(validate(bad, refs, MaskPolicy::Axis), Error) << "bit " << bit;
-    std::vector<RayCodeNode> badgeo = acc.raycode_geo;
+    NodeArray<RayCodeNode> badgeo = acc.raycode_geo;
     badgeo[inner].link ^= 1u << (24 + bit);
     EXPECT_THROW(validate(badgeo, refs, MaskPolicy::Geo), Error) << "bit " << bit;
   }
   // A leaf whose count (the mask bits of a leaf) is zero or runs past the references.
-  const uint32_t leaf = uint32_t(std::find_if(good.begin(), good.end(), [](const RayCodeNode& n) {
+  const uint32_t leaf = uint32_t(std::find_if(good.begin() + kFirstPairIndex, good.end(), [](const RayCodeNode& n) {
                                    return n.is_leaf();
                                  }) - good.begin());
   {
-    std::vector<RayCodeNode> bad = good;
+    NodeArray<RayCodeNode> bad = good;
     bad[leaf].link &= 0x00FFFFFFu;
     EXPECT_THROW(validate(bad, refs), Error);
     bad = good;
@@ -368,10 +378,10 @@ TEST(StacklessLayouts, ValidateCatchesCorruption) {
     EXPECT_THROW(validate(bad, refs), Error);
   }
   // Skip layout: a skip index one off, a leaf turned into an inner node.
-  const std::vector<SkipNode>& skip = acc.skip_fixed;
+  const NodeArray<SkipNode>& skip = acc.skip_fixed;
   EXPECT_NO_THROW(validate(skip, refs));
   for (int delta : {-1, 1}) {
-    std::vector<SkipNode> bad = skip;
+    NodeArray<SkipNode> bad = skip;
     bad[0].index += delta;
     EXPECT_THROW(validate(bad, refs), Error);
     bad = skip;
@@ -380,7 +390,7 @@ TEST(StacklessLayouts, ValidateCatchesCorruption) {
     EXPECT_THROW(validate(bad, refs), Error);
   }
   {
-    std::vector<SkipNode> bad = skip;
+    NodeArray<SkipNode> bad = skip;
     const auto it = std::find_if(bad.begin(), bad.end(), [](const SkipNode& n) { return n.is_leaf(); });
     it->count = 0;
     EXPECT_THROW(validate(bad, refs), Error);
@@ -514,14 +524,14 @@ TEST(StacklessTraversal, CorruptedTreesTerminate) {
   for (int trial = 0; trial < 200; ++trial) {
     // A parent index moved to another node in range (cycles included), or a skip index moved
     // backwards: validate() rejects it, traversal still ends within its guard.
-    std::vector<RayCodeNode> bad = rc.nodes;
-    const uint32_t k = 1 + uint32_t(rng() % (n - 1));
+    NodeArray<RayCodeNode> bad = rc.nodes;
+    const uint32_t k = kFirstPairIndex + uint32_t(rng() % (n - kFirstPairIndex));
     const uint32_t p = uint32_t(rng() % n);
     if (p == bad[k].parent()) continue;
     bad[k].link = (bad[k].link & 0xFF000000u) | p;
     EXPECT_THROW(validate(bad, 1), Error);
-    std::vector<SkipNode> bads = skip.nodes;
-    const auto inner = uint32_t(rng() % n);
+    NodeArray<SkipNode> bads = skip.nodes;
+    const auto inner = uint32_t(rng() % bads.size());
     if (!bads[inner].is_leaf()) bads[inner].index = uint32_t(rng() % (inner + 1));
     for (const Ray& r : octant_rays()) {
       const BoxRay br = make_box_ray(r);

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "raycode/core/node_array.hpp"
+
 #include "raycode/build/median.hpp"
 #include "raycode/build/sah.hpp"
 #include "raycode/build/sbvh.hpp"
@@ -31,15 +33,15 @@ struct Accel {
   std::vector<Triangle> triangles;  // the scene's triangles, load order (for brute)
   std::vector<Triangle> ref_tris;   // the triangle of each reference, in refs order
   std::vector<uint32_t> ref_prims;  // the prim id of each reference
-  std::vector<Bvh32Node> bvh32;     // stack-* methods
-  std::vector<SkipNode> skip_fixed, skip_random;        // skip-fixed, skip-random
-  std::vector<RayCodeNode> raycode_axis, raycode_geo;   // raycode-axis (and hapala), raycode-geo
+  NodeArray<Bvh32Node> bvh32;     // stack-* methods
+  NodeArray<SkipNode> skip_fixed, skip_random;        // skip-fixed, skip-random
+  NodeArray<RayCodeNode> raycode_axis, raycode_geo;   // raycode-axis (and hapala), raycode-geo
 
   Bvh32View bvh32_view() const { return {bvh32.data(), static_cast<uint32_t>(bvh32.size())}; }
-  static SkipView view(const std::vector<SkipNode>& v) {
+  static SkipView view(const NodeArray<SkipNode>& v) {
     return {v.data(), static_cast<uint32_t>(v.size())};
   }
-  static RayCodeView view(const std::vector<RayCodeNode>& v) {
+  static RayCodeView view(const NodeArray<RayCodeNode>& v) {
     return {v.data(), static_cast<uint32_t>(v.size())};
   }
   // Bytes of the node layout a method traverses (not counting triangles).
@@ -56,8 +58,8 @@ uint64_t stackless_layout_nodes(const Accel& accel, Method m);
 
 // Convert a build tree to the 32-byte standard layout (children adjacent: the converter
 // places them so); throws Error on a malformed tree.
-std::vector<Bvh32Node> make_bvh32(const BinaryTree& tree);
+NodeArray<Bvh32Node> make_bvh32(const BinaryTree& tree);
 // Checks a Bvh32 layout (indices in range, each node reached once, boxes nested); throws Error.
-void validate(const std::vector<Bvh32Node>& nodes, uint32_t ref_count);
+void validate(const NodeArray<Bvh32Node>& nodes, uint32_t ref_count);
 
 }  // namespace raycode

@@ -2,6 +2,7 @@
 #include <cstdint>
 
 #include "raycode/core/box.hpp"
+#include "raycode/layout/pairs.hpp"
 
 namespace raycode {
 

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "raycode/core/node_array.hpp"
+
 #include "raycode/core/box.hpp"
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/raycode_node.hpp"
@@ -33,9 +35,12 @@ inline uint32_t raycode_geo_mask(const Box3f& first, const Box3f& second) {
   return mask;
 }
 
+inline constexpr uint32_t kNoTreeNode = 0xFFFFFFFFu;
+
 struct RayCodeLayout {
-  std::vector<RayCodeNode> nodes;    // nodes[0] is the root; siblings adjacent, child 0 first
+  NodeArray<RayCodeNode> nodes;    // nodes[0] is the root; siblings adjacent, child 0 first
   std::vector<uint32_t> tree_node;   // tree_node[k]: the BinaryTree node that nodes[k] came from
+                                     // (kNoTreeNode for the padding node)
 };
 
 // Throws Error on a malformed tree or when a limit of the node is exceeded (see
@@ -51,9 +56,9 @@ void check_raycode_limits(uint64_t node_count, uint64_t ref_count, uint32_t max_
 // adjacent, every child's parent index names its parent, the root's is kRayCodeNoParent, leaf
 // counts in 1..kMaxLeafRefs and ranges inside [0, ref_count), child boxes inside their parent,
 // depth <= kMaxDepth, the limits above. Any mask passes. Throws Error.
-void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count);
+void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count);
 // The same, and every inner node's mask is what `policy` gives: for Axis one of 0xAA, 0xCC,
 // 0xF0; for Geo exactly raycode_geo_mask of its children's boxes.
-void validate(const std::vector<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy);
+void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy);
 
 }  // namespace raycode

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "raycode/core/node_array.hpp"
+
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/skip_node.hpp"
 
@@ -20,7 +22,7 @@ enum class SkipOrder {
 inline constexpr uint64_t kSkipRandomSeed = 0x5EED;
 
 struct SkipLayout {
-  std::vector<SkipNode> nodes;       // depth-first; nodes[0] is the root
+  NodeArray<SkipNode> nodes;       // depth-first; nodes[0] is the root
   std::vector<uint32_t> tree_node;   // tree_node[k]: the BinaryTree node that nodes[k] came from
 };
 
@@ -32,6 +34,6 @@ SkipLayout make_skip_layout(const BinaryTree& tree, SkipOrder order,
 // node, the second follows the first's subtree, the skip index is the end of the subtree, the
 // root's subtree is the whole array), leaf ranges inside [0, ref_count), leaf sizes in
 // 1..kMaxLeafRefs, child boxes inside their parent, depth <= kMaxDepth. Throws Error.
-void validate(const std::vector<SkipNode>& nodes, uint32_t ref_count);
+void validate(const NodeArray<SkipNode>& nodes, uint32_t ref_count);
 
 }  // namespace raycode
