@@ -28,7 +28,7 @@ struct BenchArgs {
   std::string eye, at, up;
   float fov = 65.f;
   uint64_t seed = 1;
-  bool no_embree = false;
+  bool no_embree = false, octant_dirs = false;
 };
 
 constexpr const char* kEmbreeId = "embree-rtcIntersect1";
@@ -64,6 +64,12 @@ int run_bench(const BenchArgs& a) {
                                        "method", "rays", rate_heads, "box", "nodes", "parent", "tri",
                                        "box/orc", "B/node", "layout KB");
   fmt::print("{}\n{}\n", head, std::string(head.size(), '-'));
+  // The ray sets: each kind, then with --octant-dirs the dir rays along the 8 diagonals (±1,±1,±1).
+  struct RaySet {
+    std::string label;
+    RayGenOptions options;
+  };
+  std::vector<RaySet> sets;
   for (RayKind kind : kinds) {
     RayGenOptions o;
     o.kind = kind;
@@ -71,10 +77,25 @@ int run_bench(const BenchArgs& a) {
     o.height = a.height;
     o.camera = cam;
     o.seed = a.seed;
+    sets.push_back({std::string(ray_kind_id(kind)), o});
+  }
+  if (a.octant_dirs)
+    for (uint32_t c = 0; c < 8; ++c) {
+      RayGenOptions o;
+      o.kind = RayKind::Dir;
+      o.width = a.width;
+      o.height = a.height;
+      o.seed = a.seed;
+      o.dir = {c & 1 ? -1.f : 1.f, c & 2 ? -1.f : 1.f, c & 4 ? -1.f : 1.f};
+      sets.push_back({fmt::format("dir{}{}{}", c & 1 ? '-' : '+', c & 2 ? '-' : '+', c & 4 ? '-' : '+'), o});
+    }
+  for (const RaySet& set : sets) {
+    const RayKind kind = set.options.kind;
+    const std::string& label = set.label;
     std::vector<Ray> rays;
     {
-      Progress p(fmt::format("generating {} rays", ray_kind_id(kind)));
-      rays = generate_rays(scene, accel, o);
+      Progress p(fmt::format("generating {} rays", label));
+      rays = generate_rays(scene, accel, set.options);
     }
     const HitMode mode = kind == RayKind::Shadow ? HitMode::Any : HitMode::Closest;
     std::vector<Hit> hits(rays.size());
@@ -84,7 +105,8 @@ int run_bench(const BenchArgs& a) {
         s.threads = threads[k];
         s.seconds = secs[k];
         nlohmann::json j = to_json(s);
-        j["kind"] = ray_kind_id(kind);
+        j["kind"] = label;
+        if (kind == RayKind::Dir) j["dir"] = {set.options.dir.x, set.options.dir.y, set.options.dir.z};
         results.push_back(j);
       }
     };
@@ -100,7 +122,7 @@ int run_bench(const BenchArgs& a) {
       for (uint32_t t : threads) {
         const TraceOptions to{.method = m, .mode = mode, .threads = t};
         secs.push_back(best_seconds(a.repeat, [&] { trace(accel, rays, hits, to); },
-                                    fmt::format("{} {} {}T", ray_kind_id(kind), method_id(m), t)));
+                                    fmt::format("{} {} {}T", label, method_id(m), t)));
         rates += fmt::format(" {:>10.3f}", secs.back() > 0 ? rays.size() / secs.back() * 1e-6 : 0.0);
       }
       std::vector<RayCounters> ctr;
@@ -110,7 +132,7 @@ int run_bench(const BenchArgs& a) {
       s.counters = summarize_counters(ctr, oracle);
       const CounterSummary& c = *s.counters;
       fmt::print("{:<8} {:<21} {:>8}{} {:>8.1f} {:>8.1f} {:>7.1f} {:>7.1f} {:>8} {:>6} {:>9.1f}\n",
-                 ray_kind_id(kind), method_id(m), rays.size(), rates, c.box_tests, c.node_visits,
+                 label, method_id(m), rays.size(), rates, c.box_tests, c.node_visits,
                  c.parent_steps, c.tri_tests,
                  c.box_tests_per_oracle ? fmt::format("{:.3f}", *c.box_tests_per_oracle) : "-",
                  s.nodes ? fmt::format("{}", s.bytes / s.nodes) : "-", s.bytes / 1024.0);
@@ -131,10 +153,10 @@ int run_bench(const BenchArgs& a) {
       std::string rates;
       for (uint32_t t : threads) {
         secs.push_back(best_seconds(a.repeat, [&] { embree->trace(rays, hits, mode == HitMode::Any, t); },
-                                    fmt::format("{} embree {}T", ray_kind_id(kind), t)));
+                                    fmt::format("{} embree {}T", label, t)));
         rates += fmt::format(" {:>10.3f}", secs.back() > 0 ? rays.size() / secs.back() * 1e-6 : 0.0);
       }
-      fmt::print("{:<8} {:<21} {:>8}{} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}\n", ray_kind_id(kind), kEmbreeId,
+      fmt::print("{:<8} {:<21} {:>8}{} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}\n", label, kEmbreeId,
                  rays.size(), rates, "-", "-", "-", "-", "-", "-", "-");
       emit(s, secs);
     }
@@ -158,6 +180,8 @@ Command add_bench_command(CLI::App& app) {
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--methods", a->methods, "Method ids, comma-separated, or all (= every method but brute)");
   sub->add_option("--kinds", a->kinds, "Ray kinds, comma-separated (default primary,diffuse,inside)");
+  sub->add_flag("--octant-dirs", a->octant_dirs,
+                "Also dir rays along the 8 octant diagonals (±1,±1,±1), width x height each");
   sub->add_option("--width", a->width, "Rays per kind: width x height (default 256)");
   sub->add_option("--height", a->height, "(default 256)");
   sub->add_option("--threads-list", a->threads_list, "Thread counts to time, e.g. 1,all (default)");

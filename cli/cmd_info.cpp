@@ -1,6 +1,7 @@
 // raycode info SCENE [--builder sah|median|sbvh|all] [--epo] [--json FILE]
 #include <fmt/format.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "common.hpp"
@@ -14,7 +15,35 @@ struct InfoArgs {
   std::string builder = "sah";
   bool epo = false;
   std::string json;
+  std::string threads_list;  // empty: no extra timing
+  uint32_t repeat = 3;
 };
+
+// Best-of-`repeat` wall time of the builder alone on `threads` threads (0 = all cores).
+double time_build(const Scene& scene, Builder b, uint32_t threads, uint32_t repeat) {
+  double best = 1e300;
+  for (uint32_t r = 0; r < std::max(1u, repeat); ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    BinaryTree t;
+    switch (b) {
+      case Builder::Sah: {
+        SahConfig c;
+        c.threads = threads;
+        t = build_sah(scene.triangles, c);
+        break;
+      }
+      case Builder::Sbvh: {
+        SbvhConfig c;
+        c.sah.threads = threads;
+        t = build_sbvh(scene.triangles, c);
+        break;
+      }
+      case Builder::Median: t = build_median(scene.triangles); break;
+    }
+    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
 
 // The layouts of an accel, named by the methods that traverse them.
 struct LayoutName {
@@ -52,6 +81,19 @@ int run_info(const InfoArgs& a) {
                          {"leaves", s.leaves},       {"depth", s.depth},       {"refs", s.refs},
                          {"max_leaf_refs", s.max_leaf_refs}, {"sah_cost", s.sah_cost}};
     if (a.epo) jb["epo"] = s.epo;
+    jb["peak_bytes"] = s.peak_bytes;
+    if (!a.threads_list.empty()) {
+      // The builder alone, best of --repeat, per thread count (median is single-threaded).
+      jb["build_ms_by_threads"] = nlohmann::json::object();
+      std::string line;
+      for (uint32_t th : parse_threads_list(a.threads_list)) {
+        const double ms = time_build(scene, bd, th, a.repeat);
+        const std::string key = th == 0 ? "all" : std::to_string(th);
+        jb["build_ms_by_threads"][key] = ms;
+        line += fmt::format("  {} thread{}: {:.1f} ms", key, th == 1 ? "" : "s", ms);
+      }
+      fmt::print("{:<8} build time (best of {}){}\n", "", a.repeat, line);
+    }
     jb["layout_bytes"] = nlohmann::json::object();
     for (const LayoutName& l : kLayouts) jb["layout_bytes"][l.name] = acc.layout_bytes(l.method);
     jb["triangle_bytes"] = acc.ref_tris.size() * sizeof(Triangle) + acc.ref_prims.size() * sizeof(uint32_t);
@@ -81,6 +123,9 @@ Command add_info_command(CLI::App& app) {
   sub->add_option("--builder", args->builder, "sah, median, sbvh or all (default sah)");
   sub->add_flag("--epo", args->epo, "Also compute EPO (a second pass over the tree)");
   sub->add_option("--json", args->json, "Write the statistics as JSON to this file");
+  sub->add_option("--threads-list", args->threads_list,
+                  "Also time each builder alone on these thread counts, e.g. 1,2,all");
+  sub->add_option("--repeat", args->repeat, "Builds per timing; the best counts (default 3)");
   return {sub, [args] { return run_info(*args); }};
 }
 

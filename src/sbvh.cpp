@@ -33,14 +33,18 @@
 #include <cmath>
 #include <limits>
 #include <vector>
+#if defined(__SSE__)
+#include <immintrin.h>
+#endif
 
 #include "raycode/build/sah_binning.hpp"
 #include "raycode/core/error.hpp"
 
 namespace raycode {
 #ifdef SBVH_STATS
-std::atomic<uint64_t> g_refs, g_strad, g_planes, g_clipped, g_calls, g_tried[11], g_won[11], g_trefs[11];
+std::atomic<uint64_t> g_refs, g_strad, g_planes, g_clipped, g_calls, g_tried[11], g_won[11], g_trefs[11], g_pl[11];
 #define STAT(x) x
+static uint32_t clog2(uint64_t x){uint32_t r=0; while((uint64_t(1)<<r)<x) ++r; return r;}
 #else
 #define STAT(x)
 #endif
@@ -78,7 +82,16 @@ struct VBox {
   V4 lo = splat(INFINITY), hi = splat(-INFINITY);
   void extend(V4 p) { lo = vmin(lo, p), hi = vmax(hi, p); }
   void extend(const VBox& b) { lo = vmin(lo, b.lo), hi = vmax(hi, b.hi); }
-  bool is_empty() const { return !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]); }
+  // Any of lanes 0..2 with !(lo <= hi). One vector compare: reading lanes one by one went
+  // through memory and stalled on the store of the vector (12 % of the binning time).
+  bool is_empty() const {
+    const I4 bad = ~(lo <= hi);
+#if defined(__SSE__)
+    return (_mm_movemask_ps(__m128(bad)) & 7) != 0;
+#else
+    return (bad[0] | bad[1] | bad[2]) != 0;
+#endif
+  }
   Box3f box() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
   static VBox of(const Box3f& b) { return {v4(b.lo), v4(b.hi)}; }
   static VBox of(const Ref& r) { return {load_lo(r), load_hi(r)}; }
@@ -159,6 +172,16 @@ class Chopper {
     if (!poly) return;
     n_ = poly->n;
     for (int i = 0; i < n_; ++i) vs_[i] = v4(poly->v[i]), vd_[i] = poly->v[i][axis];
+    if (n_ == 3) {
+      // A triangle (the common case): vertices sorted along the axis (by selects, as the order
+      // is unpredictable); a plane strictly between the first and last cuts the long edge
+      // s0–s2 and one of the short edges.
+      V4 s0 = vs_[0], s1 = vs_[1], s2 = vs_[2];
+      sort2(s0, s1, axis), sort2(s1, s2, axis), sort2(s0, s1, axis);
+      t0_ = s0, t1_ = s1, ta_[0] = s0[axis], ta_[1] = s1[axis], ta_[2] = s2[axis];
+      d02_ = slope(s0, s2, axis), d01_ = slope(s0, s1, axis), d12_ = slope(s1, s2, axis);
+      return;
+    }
     // Edges that are not parallel to the planes: origin, slope per unit along the axis.
     for (int i = 0; i < n_; ++i) {
       const Vec3f a = poly->v[i], b = poly->v[i + 1 == n_ ? 0 : i + 1];
@@ -178,6 +201,14 @@ class Chopper {
   VBox crossings(float pos) const {
     VBox x;
     const V4 p = splat(pos);
+    if (n_ == 3) {
+      const V4 t = splat(pos - ta_[0]);
+      V4 q1 = t0_ + d02_ * t;
+      V4 q2 = pos < ta_[1] ? t0_ + d01_ * t : t1_ + d12_ * splat(pos - ta_[1]);
+      q1 = amask_ ? p : q1, q2 = amask_ ? p : q2;  // exactly on the plane
+      if (!(pos > ta_[0] && pos < ta_[2])) return x;
+      return {vmin(q1, q2), vmax(q1, q2)};
+    }
     for (int i = 0; i < ne_; ++i) {
       const I4 in = (splat(elo_[i]) < p) & (p < splat(ehi_[i]));
       V4 q = org_[i] + slope_[i] * splat(pos - oa_[i]);
@@ -219,6 +250,19 @@ class Chopper {
   float vd_[Poly::kCap];
   V4 org_[Poly::kCap], slope_[Poly::kCap];  // edges: origin, slope per unit along the axis,
   float oa_[Poly::kCap], elo_[Poly::kCap], ehi_[Poly::kCap];  // origin and range on the axis
+  V4 t0_, t1_, d02_, d01_, d12_;  // triangle: lowest two sorted vertices, edge slopes
+  float ta_[3];                   // triangle: sorted coordinates on the axis
+
+  static void sort2(V4& a, V4& b, int axis) {
+    const bool sw = b[axis] < a[axis];
+    const V4 lo = sw ? b : a, hi = sw ? a : b;
+    a = lo, b = hi;
+  }
+  // Change per unit along the axis from a to b (0 when the edge is parallel to the planes).
+  static V4 slope(V4 a, V4 b, int axis) {
+    const float d = b[axis] - a[axis];
+    return d > 0.f ? (b - a) * splat(1.f / d) : V4{};
+  }
 };
 
 // Bound on the rounding error of crossing points of triangle box tb (relative: scale-free).
@@ -619,7 +663,7 @@ class SbvhBuilder {
           prepared = true;
         }
         const Chopper chop(exact ? &base : nullptr, rb, err, a);
-        STAT(++g_strad; g_planes += b1 - b0; g_clipped += ref.aux);
+        STAT(++g_strad; g_planes += b1 - b0; g_clipped += ref.aux; g_pl[std::min(10u, clog2(e - b))] += b1 - b0);
         float lo = ref.lo[a];
         const float hi = ref.hi[a];
         VBox x_lo;
