@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "raycode/trace_kernel.hpp"
+#include "raycode/traverse/trace_ray.hpp"
 
 namespace raycode {
 bool launch_trace(Method m, bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits,

@@ -1,8 +1,8 @@
-// Thin __global__ wrappers: one thread per ray, the body is trace_ray (trace_kernel.hpp), the
+// Thin __global__ wrappers: one thread per ray, the body is trace_ray (traverse/trace_ray.hpp), the
 // same code the CPU batch tracer runs.
 #include <cuda_runtime.h>
 
-#include "raycode/trace_kernel.hpp"
+#include "raycode/traverse/trace_ray.hpp"
 #include "raycode_cuda_launch.hpp"
 
 namespace raycode {

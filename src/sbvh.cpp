@@ -24,6 +24,7 @@
 #include "raycode/build/sbvh.hpp"
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
@@ -42,7 +43,7 @@
 
 namespace raycode {
 #ifdef SBVH_STATS
-std::atomic<uint64_t> g_refs, g_strad, g_planes, g_clipped, g_calls, g_tried[11], g_won[11], g_trefs[11], g_pl[11];
+std::atomic<uint64_t> g_refs, g_strad, g_planes, g_clipped, g_calls, g_tried[11], g_won[11], g_trefs[11];
 #define STAT(x) x
 static uint32_t clog2(uint64_t x){uint32_t r=0; while((uint64_t(1)<<r)<x) ++r; return r;}
 #else
@@ -54,10 +55,6 @@ constexpr uint32_t kMaxBins = 256;
 constexpr uint32_t kParallelSubtree = 2048;   // refs from which the children are built as tasks
 constexpr uint32_t kParallelBinning = 16384;  // refs from which a node bins in chunks as tasks
 constexpr uint32_t kChunk = 4096;             // chunk size of parallel binning (fixed: determinism)
-// Nodes with fewer references than kSmallNode bin spatial splits into at most kSmallNodeBins
-// slabs. Measured on Sponza / Conference: build time −20 %, SAH cost unchanged to 0.1 %.
-constexpr uint32_t kSmallNode = 64;
-constexpr uint32_t kSmallNodeBins = 16;
 
 // A reference is a PrimRef: its chopped box (bounds of triangle ∩ the half-spaces of its spatial
 // splits), the triangle index in `id` and in `aux` 1 when it was chopped (so its box may be
@@ -163,12 +160,12 @@ bool clip_to_box(const Triangle& t, const Box3f& tb, const Box3f& box, Poly& out
 // triangle's coordinates, so independent of the scene scale) and are then cut to the reference
 // box and the slab, so they never leave the triangle's box. A box that came out empty
 // (rounding, or no polygon) is the conservative reference box ∩ slab.
+template <int A>
 class Chopper {
  public:
   // poly may be null: then every piece is the conservative box.
-  Chopper(const Poly* poly, const VBox& ref, V4 err, int axis)
-      : ref_(ref), err_(err), axis_(axis), exact_(poly != nullptr) {
-    amask_ = I4{axis == 0 ? -1 : 0, axis == 1 ? -1 : 0, axis == 2 ? -1 : 0, 0};
+  Chopper(const Poly* poly, const VBox& ref, V4 err) : ref_(ref), err_(err), exact_(poly != nullptr) {
+    constexpr int axis = A;
     if (!poly) return;
     n_ = poly->n;
     for (int i = 0; i < n_; ++i) vs_[i] = v4(poly->v[i]), vd_[i] = poly->v[i][axis];
@@ -177,9 +174,9 @@ class Chopper {
       // is unpredictable); a plane strictly between the first and last cuts the long edge
       // s0–s2 and one of the short edges.
       V4 s0 = vs_[0], s1 = vs_[1], s2 = vs_[2];
-      sort2(s0, s1, axis), sort2(s1, s2, axis), sort2(s0, s1, axis);
+      sort2(s0, s1), sort2(s1, s2), sort2(s0, s1);
       t0_ = s0, t1_ = s1, ta_[0] = s0[axis], ta_[1] = s1[axis], ta_[2] = s2[axis];
-      d02_ = slope(s0, s2, axis), d01_ = slope(s0, s1, axis), d12_ = slope(s1, s2, axis);
+      d02_ = slope(s0, s2), d01_ = slope(s0, s1), d12_ = slope(s1, s2);
       return;
     }
     // Edges that are not parallel to the planes: origin, slope per unit along the axis.
@@ -242,8 +239,9 @@ class Chopper {
  private:
   VBox ref_;
   V4 err_;
-  int axis_;
-  I4 amask_;  // -1 in lane axis_, else 0
+  // -1 in lane A, else 0. (The axis is a template argument: a lane picked at run time is read
+  // through memory, which stalled the binning loop.)
+  static constexpr I4 amask_ = {A == 0 ? -1 : 0, A == 1 ? -1 : 0, A == 2 ? -1 : 0, 0};
   bool exact_;
   int n_ = 0, ne_ = 0;
   V4 vs_[Poly::kCap];  // vertices and their coordinate on the axis
@@ -253,14 +251,14 @@ class Chopper {
   V4 t0_, t1_, d02_, d01_, d12_;  // triangle: lowest two sorted vertices, edge slopes
   float ta_[3];                   // triangle: sorted coordinates on the axis
 
-  static void sort2(V4& a, V4& b, int axis) {
-    const bool sw = b[axis] < a[axis];
+  static void sort2(V4& a, V4& b) {
+    const bool sw = b[A] < a[A];
     const V4 lo = sw ? b : a, hi = sw ? a : b;
     a = lo, b = hi;
   }
   // Change per unit along the axis from a to b (0 when the edge is parallel to the planes).
-  static V4 slope(V4 a, V4 b, int axis) {
-    const float d = b[axis] - a[axis];
+  static V4 slope(V4 a, V4 b) {
+    const float d = b[A] - a[A];
     return d > 0.f ? (b - a) * splat(1.f / d) : V4{};
   }
 };
@@ -382,34 +380,53 @@ class SbvhBuilder {
     Range root;
     root.end = uint32_t(n);
     root.cap = uint32_t(cap);
-    for (uint32_t i = 0; i < n; ++i) {
+    for (uint32_t i = 0; i < n; ++i)
       if (!tris_[i].is_finite())
         throw Error(fmt::format("sbvh: triangle {} has a non-finite vertex", i));
-      const Box3f b = tris_[i].bounds();
-      refs_[i] = PrimRef::make(b, i);
-      root.box.extend(b);
-      root.cbox.extend(b.center());
-    }
+    // The initial references and root bounds in fixed chunks (parallel: serial work at the
+    // root limits the speed-up on two threads); min / max merge exactly in any order.
+    const uint32_t chunks = uint32_t((n + kChunk - 1) / kChunk);
+    std::vector<VBox> part_box(chunks), part_c(chunks);
+    tbb::parallel_for(uint32_t(0), chunks, [&](uint32_t c) {
+      const uint32_t e = uint32_t(std::min<uint64_t>(n, uint64_t(c + 1) * kChunk));
+      for (uint32_t i = c * kChunk; i < e; ++i) {
+        refs_[i] = PrimRef::make(tris_[i].bounds(), i);
+        part_box[c].extend(VBox::of(refs_[i]));
+        part_c[c].extend(center(refs_[i]));
+      }
+    });
+    VBox rb, rc;
+    for (uint32_t c = 0; c < chunks; ++c) rb.extend(part_box[c]), rc.extend(part_c[c]);
+    root.box = rb.box();
+    root.cbox = rc.box();
     alpha_area_ = cfg_.alpha * root.box.area();
 
     std::vector<BinaryNode> nodes;
     build(root, nodes);
 
     // Compact the references in node order (the working array has gaps of unused room).
+    // Offsets first (serial, cheap), then the copies in parallel.
+    std::vector<uint32_t> src(nodes.size());
     uint64_t used = 0;
-    for (const BinaryNode& nd : nodes) used += nd.ref_count;
-    tree.refs.reserve(used);
-    tree.ref_boxes.reserve(used);
-    mem_.add(int64_t(used * (sizeof(uint32_t) + sizeof(Box3f))));
-    for (BinaryNode& nd : nodes) {
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      BinaryNode& nd = nodes[k];
       if (!nd.is_leaf()) continue;
-      const uint32_t first = uint32_t(tree.refs.size());
-      for (uint32_t i = nd.first_ref; i < nd.first_ref + nd.ref_count; ++i) {
-        tree.refs.push_back(refs_[i].id);
-        tree.ref_boxes.push_back(refs_[i].box());
-      }
-      nd.first_ref = first;
+      src[k] = nd.first_ref;
+      nd.first_ref = uint32_t(used);
+      used += nd.ref_count;
     }
+    tree.refs.resize(used);
+    tree.ref_boxes.resize(used);
+    mem_.add(int64_t(used * (sizeof(uint32_t) + sizeof(Box3f))));
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 4096), [&](const auto& br) {
+      for (size_t k = br.begin(); k < br.end(); ++k) {
+        const BinaryNode& nd = nodes[k];
+        for (uint32_t i = 0; i < nd.ref_count; ++i) {
+          tree.refs[nd.first_ref + i] = refs_[src[k] + i].id;
+          tree.ref_boxes[nd.first_ref + i] = refs_[src[k] + i].box();
+        }
+      }
+    });
     tree.nodes = std::move(nodes);
     tree.peak_bytes = uint64_t(mem_.peak.load());
     return tree;
@@ -456,9 +473,11 @@ class SbvhBuilder {
     const size_t old = out.capacity();
     out.reserve(out.size() + sub.size());
     mem_.add(int64_t((out.capacity() - old) * sizeof(BinaryNode)));
-    for (BinaryNode nd : sub) {
-      if (!nd.is_leaf()) nd.child[0] += offset, nd.child[1] += offset;
-      out.push_back(nd);
+    out.resize(out.size() + sub.size());
+    BinaryNode* d = out.data() + offset;
+    for (size_t i = 0; i < sub.size(); ++i) {
+      d[i] = sub[i];
+      if (!d[i].is_leaf()) d[i].child[0] += offset, d[i].child[1] += offset;
     }
   }
 
@@ -478,7 +497,10 @@ class SbvhBuilder {
     const float area = r.box.area();
     const Split obj = object_split(r);
     Split best = obj;
-    if (r.cap > r.end && n > 1) {
+    // Not in nodes of two references: there the object split already gives one reference per
+    // child, and a spatial split can only add references (on Sponza 13.5k such tries, 40 % of
+    // all, changed the SAH cost by nothing when skipped).
+    if (r.cap > r.end && n > 2) {
       // Spatial splits only where the object split's children overlap noticeably (paper §4.3).
       const float overlap = best.valid() ? intersection(best.bl, best.br).area() : INFINITY;
       if (overlap > alpha_area_) {
@@ -511,11 +533,18 @@ class SbvhBuilder {
   }
 
   // ---- object split ------------------------------------------------------------------------
+  // Fewer bins in small nodes (as Embree does and build_sah, there 4 + n/20): the fixed cost of
+  // clearing and sweeping 3 × 32 bins dominated the nodes of a few dozen references, which are
+  // most nodes. Object bins 4 + n/8, spatial bins 4 + n/16 (both capped by the configuration):
+  // measured SAH Sponza 55.82 → 56.00, Conference 33.25 → 33.24, build time about −40 %.
+  uint32_t object_bins(uint32_t n) const { static const uint32_t B = getenv("OB0") ? atoi(getenv("OB0")) : 4, D = getenv("OBD") ? atoi(getenv("OBD")) : 8; return std::min(cfg_.sah.bins, B + n / D); }
+  uint32_t spatial_bins(uint32_t n) const { static const uint32_t B = getenv("SB0") ? atoi(getenv("SB0")) : 4, D = getenv("SBD") ? atoi(getenv("SBD")) : 16; return std::min(cfg_.spatial_bins, B + n / D); }
+
   // Centroid binning and sweep of build/sah_binning.hpp (shared with build_sah). The sweep's
   // cost lacks the C_trav·A(node) term, added here so object and spatial costs compare.
   [[gnu::noinline]] Split object_split(const Range& r) {
     Split best;
-    const CentroidMap map(r.cbox, cfg_.sah.bins);
+    const CentroidMap map(r.cbox, object_bins(r.size()));
     if (!map.any_usable()) return best;
     ObjectBins bins;
     binned(
@@ -564,14 +593,27 @@ class SbvhBuilder {
   // Partition by the same bin function the binning used (CentroidMap::bins3), so the counts and
   // boxes of the sweep are exactly those of the children.
   void perform_object(const Range& r, const Split& s, Range& lo, Range& hi) {
-    const CentroidMap map(r.cbox, cfg_.sah.bins);
+    const CentroidMap map(r.cbox, object_bins(r.size()));
     const int a = s.axis;
-    auto* first = refs_.data() + r.begin;
-    auto* mid = std::partition(first, refs_.data() + r.end,
-                               [&](const Ref& x) { return map.bin(x, a) < s.bin; });
-    const uint32_t nl = uint32_t(mid - first);
-    finish(r, nl, r.size() - nl, lo, hi, s.bl, s.br);
+    // Hoare partition that also gathers both sides' centroid bounds (one pass, not three).
+    Ref* p = refs_.data();
+    uint32_t l = r.begin, h = r.end;
+    VBox cl, ch;
+    auto lower = [&](const Ref& x) { return map.bin(x, a) < s.bin; };
+    for (;;) {
+      while (l < h && lower(p[l])) cl.extend(center(p[l++]));
+      while (l < h && !lower(p[h - 1])) ch.extend(center(p[--h]));
+      if (l >= h) break;
+      std::swap(p[l], p[h - 1]);
+      cl.extend(center(p[l++]));
+      ch.extend(center(p[--h]));
+    }
+    const uint32_t nl = l - r.begin;
+    finish(r, nl, r.size() - nl, lo, hi, s.bl, s.br, &cl, &ch);
   }
+
+  // Box centre like PrimRef::center (lo/2 + hi/2: no overflow).
+  static V4 center(const Ref& x) { return load_lo(x) * splat(0.5f) + load_hi(x) * splat(0.5f); }
 
   // Object median on the largest centroid extent (index median when all centroids coincide):
   // always halves the count, which the depth guard relies on.
@@ -592,8 +634,9 @@ class SbvhBuilder {
 
   // The lower side is at refs[r.begin, +nl), the upper at refs[r.begin + nl, +nr): hand out the
   // free room in proportion to the counts and move the upper side to the start of its share.
+  // cl / ch: the sides' centroid bounds when the caller has them.
   void finish(const Range& r, uint32_t nl, uint32_t nr, Range& lo, Range& hi, const Box3f& bl,
-              const Box3f& br) {
+              const Box3f& br, const VBox* cl = nullptr, const VBox* ch = nullptr) {
     const uint64_t room = uint64_t(r.cap) - r.begin - nl - nr;
     const uint32_t room_l = uint32_t(room * nl / (uint64_t(nl) + nr));
     lo.begin = r.begin;
@@ -608,15 +651,14 @@ class SbvhBuilder {
     lo.depth = hi.depth = r.depth + 1;
     lo.box = bl;
     hi.box = br;
-    lo.cbox = centroid_bounds(lo);
-    hi.cbox = centroid_bounds(hi);
+    lo.cbox = cl ? cl->box() : centroid_bounds(lo);
+    hi.cbox = ch ? ch->box() : centroid_bounds(hi);
   }
 
   // Bounds of the box centres, computed like PrimRef::center (lo/2 + hi/2).
   Box3f centroid_bounds(const Range& r) const {
     VBox c;
-    for (uint32_t i = r.begin; i < r.end; ++i)
-      c.extend(load_lo(refs_[i]) * splat(0.5f) + load_hi(refs_[i]) * splat(0.5f));
+    for (uint32_t i = r.begin; i < r.end; ++i) c.extend(center(refs_[i]));
     return c.box();
   }
 
@@ -629,19 +671,20 @@ class SbvhBuilder {
   using Planes = float[3][kMaxBins + 1];
 
   // Bins the references [b, e) on all three axes in one pass. Per axis, a reference inside one
-  // slab adds its box to that slab; one that straddles planes is chopped at each plane it
-  // crosses (exact boxes of triangle ∩ slab), its polygon clipped to its box at most once.
+  // slab adds its box to that slab; one that straddles planes is swept along the axis by
+  // sweep_axis. The bins are only the cost estimate: the split itself is performed exactly
+  // (perform_spatial), so the estimate may be conservative.
   void bin_spatial(const Planes& planes, const SlabMap& m, uint32_t b, uint32_t e,
                    SpatialBins& bins) const {
     bins.clear(m.k);
-    Poly base;
     STAT(g_refs += e - b);
     for (uint32_t i = b; i < e; ++i) {
       const Ref& ref = refs_[i];
+      if (i + 8 < e) __builtin_prefetch(&tris_[refs_[i + 8].id]);  // triangles are random access
       const VBox rb = VBox::of(ref);
       const I4 s0 = m.slabs(rb.lo), s1 = m.slabs(rb.hi);
-      bool prepared = false, exact = true;
-      V4 err{};
+      V4 v[3];
+      bool loaded = false;
       for (int a = 0; a < 3; ++a) {
         if (m.scale[a] == 0.f) continue;
         const uint32_t b0 = uint32_t(s0[a]), b1 = uint32_t(s1[a]);
@@ -651,55 +694,93 @@ class SbvhBuilder {
           ++bins.exit[a][b0];
           continue;
         }
-        if (!prepared) {
+        if (!loaded) {
           const Triangle& tri = tris_[ref.id];
-          const Box3f tb = tri.bounds();
-          err = crossing_error(tb);
-          if (ref.aux == 0) {  // a whole triangle: its polygon is the triangle itself
-            base.n = 3, base.v[0] = tri.v0, base.v[1] = tri.v1, base.v[2] = tri.v2;
-          } else {
-            exact = clip_to_box(tri, tb, ref.box(), base);
-          }
-          prepared = true;
+          v[0] = v4(tri.v0), v[1] = v4(tri.v1), v[2] = v4(tri.v2);
+          loaded = true;
         }
-        const Chopper chop(exact ? &base : nullptr, rb, err, a);
-        STAT(++g_strad; g_planes += b1 - b0; g_clipped += ref.aux; g_pl[std::min(10u, clog2(e - b))] += b1 - b0);
-        float lo = ref.lo[a];
-        const float hi = ref.hi[a];
-        VBox x_lo;
-        uint32_t j = b0;
-        int entry = -1;
-        for (uint32_t bi = b0; bi < b1; ++bi) {
-          const float pos = planes[a][bi + 1];
-          if (pos <= lo) {  // rounding of the bin index: nothing below this plane
-            j = bi + 1;
-            continue;
-          }
-          if (pos >= hi) break;  // rounding: the rest lies in bin bi
-          const VBox x = chop.crossings(pos);
-          bins.add(a, bi, chop.piece(lo, pos, x_lo, x));
-          if (entry < 0) entry = int(bi);
-          x_lo = x;
-          lo = pos;
-          j = bi + 1;
+        STAT(++g_strad; g_planes += b1 - b0; g_clipped += ref.aux);
+        switch (a) {
+          case 0: sweep_axis<0>(planes, v, ref, rb, b0, b1, bins); break;
+          case 1: sweep_axis<1>(planes, v, ref, rb, b0, b1, bins); break;
+          default: sweep_axis<2>(planes, v, ref, rb, b0, b1, bins);
         }
-        bins.add(a, j, chop.piece(lo, hi, x_lo, VBox{}));
-        ++bins.enter[a][entry < 0 ? j : uint32_t(entry)];
-        ++bins.exit[a][j];
       }
     }
+  }
+
+  // Sweeps the planes b0 + 1 .. b1 that a reference crosses on axis a and adds a piece per slab:
+  // the box of the whole triangle ∩ slab (its two crossing points with each bounding plane and
+  // the middle vertex where it lies in the slab), cut to the reference box. For a chopped
+  // reference this is a superset of the exact piece (triangle ∩ reference box ∩ slab) that
+  // needs no polygon clipping (the triangle is clipped only against the planes of axis a, then
+  // cut by the box). Cost per plane: three multiply-adds, a select and the box updates, no branch
+  // on the geometry. Enter is counted in the first slab the reference really reaches and exit
+  // in the last (the bin indices of its bounds may be off by one by rounding; the planes
+  // decide), as perform_spatial will see it.
+  template <int a>
+  static void sweep_axis(const Planes& planes, const V4 (&v)[3], const Ref& ref, const VBox& rb,
+                         uint32_t b0, uint32_t b1, SpatialBins& bins) {
+    // Vertices sorted along the axis (by selects: the order is unpredictable).
+    V4 s0 = v[0], s1 = v[1], s2 = v[2];
+    auto sort2 = [](V4& x, V4& y) {
+      const bool sw = y[a] < x[a];
+      const V4 lo = sw ? y : x, hi = sw ? x : y;
+      x = lo, y = hi;
+    };
+    sort2(s0, s1), sort2(s1, s2), sort2(s0, s1);
+    const float a0 = s0[a], a1 = s1[a], a2 = s2[a];
+    auto slope = [](V4 x, V4 y) {
+      const float d = y[a] - x[a];
+      return d > 0.f ? (y - x) * splat(1.f / d) : V4{};
+    };
+    const V4 d02 = slope(s0, s2), d01 = slope(s0, s1), d12 = slope(s1, s2);
+    // Box of the triangle's points on the plane x[a] = pos, pos in [a0, a2]: one on the long
+    // edge s0–s2, one on the short edge that spans pos.
+    auto cross = [&](float pos) {
+      const V4 t = splat(pos - a0);
+      const V4 q1 = s0 + d02 * t;
+      const V4 q2 = pos < a1 ? s0 + d01 * t : s1 + d12 * splat(pos - a1);
+      return VBox{vmin(q1, q2), vmax(q1, q2)};
+    };
+    // Adds the piece between the crossing boxes x_lo (at lo) and x_hi (at hi) to slab j.
+    auto add = [&](uint32_t j, const VBox& x_lo, const VBox& x_hi, float lo, float hi) {
+      VBox p = x_lo;
+      p.extend(x_hi);
+      if (lo <= a1 && a1 <= hi) p.extend(s1);
+      // Cut to the reference box (clamping both bounds keeps lo <= hi).
+      p.lo = vmin(vmax(p.lo, rb.lo), rb.hi);
+      p.hi = vmax(vmin(p.hi, rb.hi), rb.lo);
+      bins.add(a, j, p);
+    };
+    float lo = ref.lo[a];
+    const float hi = ref.hi[a];
+    VBox x_lo = a0 >= lo ? VBox{s0, s0} : cross(lo);
+    uint32_t j = b0;
+    int entry = -1;
+    for (uint32_t bi = b0; bi < b1; ++bi) {
+      const float pos = planes[a][bi + 1];
+      if (pos <= lo) {  // rounding of the bin index: nothing below this plane
+        j = bi + 1;
+        continue;
+      }
+      if (pos >= hi) break;  // rounding: the rest lies in bin bi
+      const VBox x = cross(pos);
+      add(bi, x_lo, x, lo, pos);
+      if (entry < 0) entry = int(bi);
+      x_lo = x;
+      lo = pos;
+      j = bi + 1;
+    }
+    add(j, x_lo, a2 <= hi ? VBox{s2, s2} : cross(hi), lo, hi);
+    ++bins.enter[a][entry < 0 ? j : uint32_t(entry)];
+    ++bins.exit[a][j];
   }
 
   [[gnu::noinline]] Split spatial_split(const Range& r) {
     Split best;
     STAT(++g_calls);
-    static const uint32_t kSN = getenv("SN") ? atoi(getenv("SN")) : kSmallNode;
-    static const uint32_t kSB = getenv("SB") ? atoi(getenv("SB")) : kSmallNodeBins;
-    static const uint32_t kSN2 = getenv("SN2") ? atoi(getenv("SN2")) : 0;
-    static const uint32_t kSB2 = getenv("SB2") ? atoi(getenv("SB2")) : 8;
-    uint32_t k =
-        r.size() < kSN ? std::min(cfg_.spatial_bins, kSB) : cfg_.spatial_bins;
-    if (r.size() < kSN2) k = std::min(k, kSB2);
+    const uint32_t k = spatial_bins(r.size());
     const SlabMap m(r.box, k);
     Planes planes;
     for (int a = 0; a < 3; ++a)
@@ -753,6 +834,15 @@ class SbvhBuilder {
   // empty anyway (like Box3f::area).
   static float area_of(const VBox& b) { return b.is_empty() ? 0.f : area(b); }
 
+  // The two pieces of a reference cut by the plane x[a] = pos.
+  template <int a>
+  static void cut(const Poly* poly, const VBox& rb, V4 err, float pos, VBox& pl, VBox& pu) {
+    const Chopper<a> chop(poly, rb, err);
+    const VBox x = chop.crossings(pos);
+    pl = chop.piece(-INFINITY, pos, VBox{}, x);
+    pu = chop.piece(pos, INFINITY, x, VBox{});
+  }
+
   // Splits at s.pos with reference unsplitting (paper §4.4): a straddling reference goes whole
   // to one side when C_1 = A(B_1 ∪ B)·N_1 + A(B_2)·(N_2 − 1) or C_2 (mirrored) beats
   // C_split = A(B_1)·N_1 + A(B_2)·N_2, B_i / N_i the binned children. When the room is used up,
@@ -799,10 +889,13 @@ class SbvhBuilder {
         const Triangle& tri = tris_[ref.id];
         const Box3f tb = tri.bounds();
         const bool exact = clip_to_box(tri, tb, rb, base);
-        const Chopper chop(exact ? &base : nullptr, VBox::of(ref), crossing_error(tb), a);
-        const VBox x = chop.crossings(pos);
-        const VBox pl = chop.piece(-INFINITY, pos, VBox{}, x);
-        const VBox pu = chop.piece(pos, INFINITY, x, VBox{});
+        VBox pl, pu;
+        const Poly* poly = exact ? &base : nullptr;
+        switch (a) {
+          case 0: cut<0>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu); break;
+          case 1: cut<1>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu); break;
+          default: cut<2>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu);
+        }
         Ref l = PrimRef::make(pl.box(), ref.id), u = PrimRef::make(pu.box(), ref.id);
         l.aux = u.aux = 1;
         bl.extend(pl);

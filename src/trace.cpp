@@ -9,7 +9,7 @@
 
 #include "raycode/core/error.hpp"
 #include "raycode/geom/slab.hpp"
-#include "raycode/trace_kernel.hpp"
+#include "raycode/traverse/trace_ray.hpp"
 #include "raycode/traverse/oracle.hpp"
 
 namespace raycode {

@@ -13,7 +13,7 @@
 #include "raycode/layout/raycode_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
 #include "raycode/trace.hpp"
-#include "raycode/trace_kernel.hpp"
+#include "raycode/traverse/trace_ray.hpp"
 #include "support.hpp"
 
 using namespace raycode;

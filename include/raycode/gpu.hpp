@@ -1,5 +1,5 @@
 #pragma once
-// Tracing on an NVIDIA GPU: the same per-ray body (trace_kernel.hpp) as the CPU tracer, launched
+// Tracing on an NVIDIA GPU: the same per-ray body (traverse/trace_ray.hpp) as the CPU tracer, launched
 // by the thin kernels in cuda/. Host only.
 #include <span>
 #include <string>

@@ -5,12 +5,10 @@
 #include <vector>
 
 #include "raycode/core/box.hpp"
+#include "raycode/layout/limits.hpp"
 
 namespace raycode {
 
-// Limits shared by all builders and layouts; exceeding one is a raycode::Error.
-inline constexpr uint32_t kMaxDepth = 64;          // stack size of the stack traversals
-inline constexpr uint32_t kMaxLeafRefs = 255;      // ray-code node stores the count in 8 bits
 
 struct BinaryNode {
   Box3f box;

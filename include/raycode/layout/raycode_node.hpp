@@ -2,7 +2,7 @@
 #include <cstdint>
 
 #include "raycode/core/box.hpp"
-#include "raycode/layout/pairs.hpp"
+#include "raycode/layout/limits.hpp"
 
 namespace raycode {
 

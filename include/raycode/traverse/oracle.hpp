@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "raycode/geom/slab.hpp"
-#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/limits.hpp"
 #include "raycode/layout/bvh32.hpp"
 
 namespace raycode {

@@ -6,7 +6,7 @@
 #include <cstdint>
 
 #include "raycode/geom/slab.hpp"
-#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/limits.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/traverse/recording.hpp"
 #include "raycode/traverse/tags.hpp"

@@ -9,7 +9,7 @@
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/raycode_node.hpp"
 #include "raycode/layout/skip_node.hpp"
-#include "raycode/method.hpp"
+#include "raycode/traverse/method_id.hpp"
 #include "raycode/traverse/brute.hpp"
 #include "raycode/traverse/hapala.hpp"
 #include "raycode/traverse/raycode.hpp"
@@ -47,9 +47,7 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     traverse_brute<HitKind>(v.triangle_count, tmax, leaf, ctr);
   } else if constexpr (M == Method::StackDist) {
     traverse_stack_dist<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
-  }
-  // RAYCODE-METHODS: the stackless and naive-order methods are dispatched here.
-  else if constexpr (M == Method::StackAxis) {
+  } else if constexpr (M == Method::StackAxis) {
     traverse_stack_axis<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::StackNaive) {
     traverse_stack_naive<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, FixedOrder{});
