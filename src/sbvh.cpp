@@ -473,12 +473,9 @@ class SbvhBuilder {
     const size_t old = out.capacity();
     out.reserve(out.size() + sub.size());
     mem_.add(int64_t((out.capacity() - old) * sizeof(BinaryNode)));
-    out.resize(out.size() + sub.size());
-    BinaryNode* d = out.data() + offset;
-    for (size_t i = 0; i < sub.size(); ++i) {
-      d[i] = sub[i];
-      if (!d[i].is_leaf()) d[i].child[0] += offset, d[i].child[1] += offset;
-    }
+    out.insert(out.end(), sub.begin(), sub.end());  // a plain copy (trivially copyable)
+    for (BinaryNode* d = out.data() + offset, *e = out.data() + out.size(); d != e; ++d)
+      if (!d->is_leaf()) d->child[0] += offset, d->child[1] += offset;
   }
 
   // Decides r's split and performs it; false makes r a leaf.
@@ -790,6 +787,7 @@ class SbvhBuilder {
         r, [&](uint32_t b, uint32_t e, SpatialBins& out) { bin_spatial(planes, m, b, e, out); },
         bins);
     const float area = r.box.area();
+    const uint64_t room = uint64_t(r.cap) - r.begin;  // references the children may hold
     V4 rlo[kMaxBins], rhi[kMaxBins];  // suffix unions (uninitialised: only [1, k) is used)
     uint32_t rcount[kMaxBins];
     for (int a = 0; a < 3; ++a) {
@@ -810,6 +808,9 @@ class SbvhBuilder {
         nl += bins.enter[a][i];
         const uint32_t nr = rcount[i + 1];
         if (nl == 0 || nr == 0) continue;
+        // Only splits that fit the node's room compete: the best split that does not fit would
+        // otherwise hide one that does (with a small budget no spatial split was ever made).
+        if (uint64_t(nl) + nr > room) continue;
         const float pos = planes[a][i + 1];
         if (!(pos > r.box.lo[a] && pos < r.box.hi[a])) continue;
         const float cost =

@@ -38,13 +38,14 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
       ctr.box_test(2);
       const SlabHit h0 = intersect_box(bvh.nodes[c].box, ray, tmin, tmax);
       const SlabHit h1 = intersect_box(bvh.nodes[c + 1].box, ray, tmin, tmax);
-      if (h0.hit | h1.hit) {
-        // Branch-free: go to the second child when only it is hit or it is nearer; the other
-        // is written to the stack always and kept (sp advances) only when both are hit.
-        const uint32_t second = !h0.hit | (h1.hit & (h1.tnear < h0.tnear));
-        stack[sp] = {c + 1 - second, second ? h0.tnear : h1.tnear};
-        sp += h0.hit & h1.hit;
-        cur = c + second;
+      if (h0.hit && h1.hit) {
+        const bool second_nearer = h1.tnear < h0.tnear;
+        stack[sp++] = {second_nearer ? c : c + 1, second_nearer ? h0.tnear : h1.tnear};
+        cur = second_nearer ? c + 1 : c;
+        continue;
+      }
+      if (h0.hit || h1.hit) {
+        cur = h0.hit ? c : c + 1;
         continue;
       }
     }
