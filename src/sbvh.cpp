@@ -4,21 +4,29 @@
 // refs[begin, end) and the free room refs[end, cap); a split hands each child its references
 // and a share of the room proportional to its reference count. So the budget is respected by
 // construction, memory is bounded up front, and no shared counter makes the tree depend on
-// thread timing. Subtrees are built by oneTBB tasks into their own node vectors and joined in
-// depth-first preorder, which numbers the nodes the same way a sequential build does.
+// thread timing. Subtrees are built by oneTBB tasks, the lower one straight into its parent's
+// node vector and the upper one into its own, appended after it: depth-first preorder, which
+// numbers the nodes the same way a sequential build does. Only spatial splits whose children
+// fit the node's room compete in the sweep.
 //
-// Speed (Sponza 66k triangles: ~510 ms → see the report in the header of build/sbvh.hpp):
-// - references are 32-byte PrimRefs and object splits use the SIMD centroid binning of
-//   build/sah_binning.hpp (the same code as build_sah);
-// - spatial binning works on 4-lane vectors (GCC/Clang vector extensions: SSE/AVX on x86, NEON
-//   on ARM, scalar elsewhere); a reference that lies inside one bin of an axis is added to that
-//   bin's box directly, only straddling ones are chopped, and their polygon is prepared once per
-//   axis (vertices sorted along it, edge slopes) so each crossed plane costs two fused
-//   multiply-adds per crossing edge;
-// - the three axes are binned in one pass over the references, and a reference's polygon is
-//   clipped to its box at most once per node (never for a whole triangle);
-// - nodes with few references use fewer spatial bins (kSmallNodeBins): the SAH gain of 32 bins
-//   is at the top of the tree, where the big overlapping triangles are cut.
+// Where the time goes and what keeps it short. Measured (2-core machine, best of 5, wall):
+// Sponza 66k triangles 485 ms → 107 ms on one thread, 56 ms on two (SAH 55.82 → 55.98);
+// Conference 331k triangles 834 ms → 281 ms on one thread, 152 ms on two (SAH 33.25 → 33.22).
+// - references are 32-byte PrimRefs and object splits use the SIMD centroid binning and sweep
+//   of build/sah_binning.hpp (the code of build_sah);
+// - spatial binning (most of the time) runs on 4-lane vectors (GCC/Clang vector extensions:
+//   SSE/AVX on x86, NEON on ARM, scalar elsewhere). The three axes are binned in one pass over
+//   the references. A reference inside one slab of an axis adds its box to that slab as it is;
+//   only straddling references are swept plane by plane (sweep_axis): the triangle's vertices
+//   sorted along the axis once, each crossed plane costs three multiply-adds and a select, with
+//   no branch on the geometry (mispredictions dominated before) and no polygon clipping (the
+//   piece of the whole triangle in the slab is cut to the reference box: a conservative
+//   estimate). The split that wins is then performed exactly (perform_spatial clips the
+//   triangle to the reference box, Sutherland–Hodgman), so the reference boxes are exact.
+// - the axis is a template argument in the hot loops: a vector lane chosen at run time is
+//   read through memory and stalled on the store of the vector;
+// - small nodes use fewer bins (object_bins, spatial_bins), no spatial split is tried with
+//   two references, and child centroid bounds are gathered by the partition itself.
 // Every bin is a union of boxes (min / max) and integer counts, so any merge order of the
 // parallel chunks gives bit-identical bins: the tree does not depend on the thread count.
 #include "raycode/build/sbvh.hpp"
@@ -33,6 +41,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 #if defined(__SSE__)
 #include <immintrin.h>
@@ -42,13 +51,6 @@
 #include "raycode/core/error.hpp"
 
 namespace raycode {
-#ifdef SBVH_STATS
-std::atomic<uint64_t> g_refs, g_strad, g_planes, g_clipped, g_calls, g_tried[11], g_won[11], g_trefs[11];
-#define STAT(x) x
-static uint32_t clog2(uint64_t x){uint32_t r=0; while((uint64_t(1)<<r)<x) ++r; return r;}
-#else
-#define STAT(x)
-#endif
 namespace {
 
 constexpr uint32_t kMaxBins = 256;
@@ -57,8 +59,8 @@ constexpr uint32_t kParallelBinning = 16384;  // refs from which a node bins in 
 constexpr uint32_t kChunk = 4096;             // chunk size of parallel binning (fixed: determinism)
 
 // A reference is a PrimRef: its chopped box (bounds of triangle ∩ the half-spaces of its spatial
-// splits), the triangle index in `id` and in `aux` 1 when it was chopped (so its box may be
-// smaller than the triangle's and the polygon must be clipped), 0 for a whole triangle.
+// splits), the triangle index in `id` and in `aux` 1 when it was chopped (its box may be smaller
+// than the triangle's, so cutting it again needs the clipped polygon), 0 for a whole triangle.
 using Ref = PrimRef;
 
 // ---- 4-lane vectors ------------------------------------------------------------------------
@@ -66,13 +68,27 @@ using Ref = PrimRef;
 typedef float V4 __attribute__((vector_size(16)));
 typedef int32_t I4 __attribute__((vector_size(16)));
 
-inline V4 v4(float x, float y, float z) { return V4{x, y, z, 0.f}; }
-inline V4 v4(Vec3f p) { return V4{p.x, p.y, p.z, 0.f}; }
-inline V4 splat(float x) { return V4{x, x, x, x}; }
-inline V4 vmin(V4 a, V4 b) { return b < a ? b : a; }
-inline V4 vmax(V4 a, V4 b) { return b > a ? b : a; }
-inline V4 load_lo(const Ref& r) { return V4{r.lo[0], r.lo[1], r.lo[2], 0.f}; }
-inline V4 load_hi(const Ref& r) { return V4{r.hi[0], r.hi[1], r.hi[2], 0.f}; }
+inline V4 v4(float x, float y, float z) {
+  return V4{x, y, z, 0.f};
+}
+inline V4 v4(Vec3f p) {
+  return V4{p.x, p.y, p.z, 0.f};
+}
+inline V4 splat(float x) {
+  return V4{x, x, x, x};
+}
+inline V4 vmin(V4 a, V4 b) {
+  return b < a ? b : a;
+}
+inline V4 vmax(V4 a, V4 b) {
+  return b > a ? b : a;
+}
+inline V4 load_lo(const Ref& r) {
+  return V4{r.lo[0], r.lo[1], r.lo[2], 0.f};
+}
+inline V4 load_hi(const Ref& r) {
+  return V4{r.hi[0], r.hi[1], r.hi[2], 0.f};
+}
 
 // An axis-aligned box as two vectors; empty = (+inf, −inf).
 struct VBox {
@@ -89,9 +105,15 @@ struct VBox {
     return (bad[0] | bad[1] | bad[2]) != 0;
 #endif
   }
-  Box3f box() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
-  static VBox of(const Box3f& b) { return {v4(b.lo), v4(b.hi)}; }
-  static VBox of(const Ref& r) { return {load_lo(r), load_hi(r)}; }
+  Box3f box() const {
+    return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+  }
+  static VBox of(const Box3f& b) {
+    return {v4(b.lo), v4(b.hi)};
+  }
+  static VBox of(const Ref& r) {
+    return {load_lo(r), load_hi(r)};
+  }
 };
 // Surface area of a non-empty box.
 inline float area(const VBox& b) {
@@ -152,10 +174,9 @@ bool clip_to_box(const Triangle& t, const Box3f& tb, const Box3f& box, Poly& out
   return out.n > 0;
 }
 
-// One reference's polygon, ready to be chopped along one axis into exact slab boxes. Each edge
-// crossing a plane contributes its crossing point to the slabs on both sides, each vertex to its
-// slab. Crossing points are always computed from the original edge (never from an earlier
-// crossing), so rounding does not compound along a sweep of planes. Rounding is covered
+// One reference's polygon, ready to be cut along one axis into exact pieces (perform_spatial;
+// the binning uses the cheaper estimate of sweep_axis). Each edge crossing a plane contributes
+// its crossing point to the pieces on both sides, each vertex to its piece. Rounding is covered
 // conservatively: boxes grow by a bound on the error of the crossing points (relative to the
 // triangle's coordinates, so independent of the scene scale) and are then cut to the reference
 // box and the slab, so they never leave the triangle's box. A box that came out empty
@@ -164,7 +185,8 @@ template <int A>
 class Chopper {
  public:
   // poly may be null: then every piece is the conservative box.
-  Chopper(const Poly* poly, const VBox& ref, V4 err) : ref_(ref), err_(err), exact_(poly != nullptr) {
+  Chopper(const Poly* poly, const VBox& ref, V4 err)
+      : ref_(ref), err_(err), exact_(poly != nullptr) {
     constexpr int axis = A;
     if (!poly) return;
     n_ = poly->n;
@@ -193,8 +215,7 @@ class Chopper {
     }
   }
   // Box of the polygon's crossing points with the plane x[axis] = pos (lane axis = pos).
-  // Branch-free (masks): which edges cross a plane is unpredictable, and mispredictions
-  // dominated the cost of binning.
+  // Branch-free (masks): which edges cross a plane is unpredictable.
   VBox crossings(float pos) const {
     VBox x;
     const V4 p = splat(pos);
@@ -375,7 +396,9 @@ class SbvhBuilder {
     const uint64_t cap = std::max<uint64_t>(n, uint64_t(double(cfg_.ref_budget) * double(n)));
     if (cap > std::numeric_limits<uint32_t>::max() - 1)
       throw Error(fmt::format("sbvh: {} references exceed the 32-bit limit", cap));
-    refs_.resize(cap);
+    // Not value-initialised (PrimRef is trivial): the pages of room no split uses are never
+    // touched, and the rest are first touched by the (parallel) tasks that fill them.
+    refs_.reset(new Ref[cap]);
     mem_.add(int64_t(cap * sizeof(Ref)));
     Range root;
     root.end = uint32_t(n);
@@ -402,6 +425,7 @@ class SbvhBuilder {
     alpha_area_ = cfg_.alpha * root.box.area();
 
     std::vector<BinaryNode> nodes;
+    reserve_nodes(nodes, root.size());
     build(root, nodes);
 
     // Compact the references in node order (the working array has gaps of unused room).
@@ -453,13 +477,15 @@ class SbvhBuilder {
     }
     out[k].split_axis = axis;
     if (r.size() >= kParallelSubtree) {
-      std::vector<BinaryNode> a, b;
-      tbb::parallel_invoke([&] { build(lo, a); }, [&] { build(hi, b); });
+      // The lower subtree goes straight into out (it follows this node in preorder); only the
+      // upper one is built aside and copied after it, so each join copies half the nodes.
+      std::vector<BinaryNode> b;
+      reserve_nodes(b, hi.size());
+      tbb::parallel_invoke([&] { build(lo, out); }, [&] { build(hi, b); });
       out[k].child[0] = k + 1;
-      out[k].child[1] = k + 1 + uint32_t(a.size());
-      append(out, a);
+      out[k].child[1] = uint32_t(out.size());
       append(out, b);
-      mem_.sub(int64_t((a.capacity() + b.capacity()) * sizeof(BinaryNode)));
+      mem_.sub(int64_t(b.capacity() * sizeof(BinaryNode)));
     } else {
       out[k].child[0] = uint32_t(out.size());
       build(lo, out);
@@ -468,13 +494,20 @@ class SbvhBuilder {
     }
   }
 
+  // Room for the nodes of a subtree of n references: about 1.25 n on Sponza and Conference
+  // (growing by doubling from empty cost reallocations, copies and page faults).
+  void reserve_nodes(std::vector<BinaryNode>& v, uint32_t n) {
+    v.reserve(size_t(n) + n / 4 + 16);
+    mem_.add(int64_t(v.capacity() * sizeof(BinaryNode)));
+  }
+
   void append(std::vector<BinaryNode>& out, const std::vector<BinaryNode>& sub) {
     const uint32_t offset = uint32_t(out.size());
     const size_t old = out.capacity();
     out.reserve(out.size() + sub.size());
     mem_.add(int64_t((out.capacity() - old) * sizeof(BinaryNode)));
     out.insert(out.end(), sub.begin(), sub.end());  // a plain copy (trivially copyable)
-    for (BinaryNode* d = out.data() + offset, *e = out.data() + out.size(); d != e; ++d)
+    for (BinaryNode *d = out.data() + offset, *e = out.data() + out.size(); d != e; ++d)
       if (!d->is_leaf()) d->child[0] += offset, d->child[1] += offset;
   }
 
@@ -502,9 +535,7 @@ class SbvhBuilder {
       const float overlap = best.valid() ? intersection(best.bl, best.br).area() : INFINITY;
       if (overlap > alpha_area_) {
         const Split s = spatial_split(r);
-        STAT(g_tried[std::min(10u, ceil_log2(n))]++; g_trefs[std::min(10u, ceil_log2(n))] += n);
         if (s.valid() && s.cost < best.cost && uint64_t(s.nl) + s.nr <= uint64_t(r.cap) - r.begin) {
-          STAT(g_won[std::min(10u, ceil_log2(n))]++);
           best = s;
         }
       }
@@ -534,8 +565,8 @@ class SbvhBuilder {
   // clearing and sweeping 3 × 32 bins dominated the nodes of a few dozen references, which are
   // most nodes. Object bins 4 + n/8, spatial bins 4 + n/16 (both capped by the configuration):
   // measured SAH Sponza 55.82 → 56.00, Conference 33.25 → 33.24, build time about −40 %.
-  uint32_t object_bins(uint32_t n) const { static const uint32_t B = getenv("OB0") ? atoi(getenv("OB0")) : 4, D = getenv("OBD") ? atoi(getenv("OBD")) : 8; return std::min(cfg_.sah.bins, B + n / D); }
-  uint32_t spatial_bins(uint32_t n) const { static const uint32_t B = getenv("SB0") ? atoi(getenv("SB0")) : 4, D = getenv("SBD") ? atoi(getenv("SBD")) : 16; return std::min(cfg_.spatial_bins, B + n / D); }
+  uint32_t object_bins(uint32_t n) const { return std::min(cfg_.sah.bins, 4 + n / 8); }
+  uint32_t spatial_bins(uint32_t n) const { return std::min(cfg_.spatial_bins, 4 + n / 16); }
 
   // Centroid binning and sweep of build/sah_binning.hpp (shared with build_sah). The sweep's
   // cost lacks the C_trav·A(node) term, added here so object and spatial costs compare.
@@ -548,7 +579,7 @@ class SbvhBuilder {
         r,
         [&](uint32_t b, uint32_t e, ObjectBins& out) {
           out.reset(map.bins);
-          out.add_range(refs_.data() + b, e - b, map);
+          out.add_range(refs_.get() + b, e - b, map);
         },
         bins);
     const ObjectSplit s = sweep_object_bins(bins, map, cfg_.sah.costs);
@@ -579,7 +610,9 @@ class SbvhBuilder {
       return;
     }
     const uint32_t chunks = (n + kChunk - 1) / kChunk;
-    std::vector<Bins> part(chunks);
+    // Default-initialised (each chunk clears the bins it uses): a vector would zero ~30 KB of
+    // bins per chunk, megabytes per node at the root.
+    const std::unique_ptr<Bins[]> part(new Bins[chunks]);
     tbb::parallel_for(uint32_t(0), chunks, [&](uint32_t c) {
       f(r.begin + c * kChunk, std::min(r.end, r.begin + (c + 1) * kChunk), part[c]);
     });
@@ -593,7 +626,7 @@ class SbvhBuilder {
     const CentroidMap map(r.cbox, object_bins(r.size()));
     const int a = s.axis;
     // Hoare partition that also gathers both sides' centroid bounds (one pass, not three).
-    Ref* p = refs_.data();
+    Ref* p = refs_.get();
     uint32_t l = r.begin, h = r.end;
     VBox cl, ch;
     auto lower = [&](const Ref& x) { return map.bin(x, a) < s.bin; };
@@ -618,7 +651,7 @@ class SbvhBuilder {
     axis = r.cbox.largest_axis();
     const uint32_t nl = r.size() / 2;
     const int a = axis;
-    std::nth_element(refs_.begin() + r.begin, refs_.begin() + r.begin + nl, refs_.begin() + r.end,
+    std::nth_element(refs_.get() + r.begin, refs_.get() + r.begin + nl, refs_.get() + r.end,
                      [&](const Ref& x, const Ref& y) {
                        const float cx = x.center(a), cy = y.center(a);
                        return cx < cy || (cx == cy && x.id < y.id);
@@ -643,8 +676,8 @@ class SbvhBuilder {
     hi.end = hi.begin + nr;
     hi.cap = r.cap;
     if (hi.begin != r.begin + nl)
-      std::copy_backward(refs_.begin() + r.begin + nl, refs_.begin() + r.begin + nl + nr,
-                         refs_.begin() + hi.end);
+      std::copy_backward(refs_.get() + r.begin + nl, refs_.get() + r.begin + nl + nr,
+                         refs_.get() + hi.end);
     lo.depth = hi.depth = r.depth + 1;
     lo.box = bl;
     hi.box = br;
@@ -674,7 +707,7 @@ class SbvhBuilder {
   void bin_spatial(const Planes& planes, const SlabMap& m, uint32_t b, uint32_t e,
                    SpatialBins& bins) const {
     bins.clear(m.k);
-    STAT(g_refs += e - b);
+    const bool usable[3] = {m.scale[0] != 0.f, m.scale[1] != 0.f, m.scale[2] != 0.f};
     for (uint32_t i = b; i < e; ++i) {
       const Ref& ref = refs_[i];
       if (i + 8 < e) __builtin_prefetch(&tris_[refs_[i + 8].id]);  // triangles are random access
@@ -682,27 +715,26 @@ class SbvhBuilder {
       const I4 s0 = m.slabs(rb.lo), s1 = m.slabs(rb.hi);
       V4 v[3];
       bool loaded = false;
-      for (int a = 0; a < 3; ++a) {
-        if (m.scale[a] == 0.f) continue;
+      // One axis; unrolled by the template argument (constant lanes of s0 / s1).
+      auto axis = [&]<int a>() {
+        if (!usable[a]) return;
         const uint32_t b0 = uint32_t(s0[a]), b1 = uint32_t(s1[a]);
         if (b0 == b1) {
           bins.add(a, b0, rb);
           ++bins.enter[a][b0];
           ++bins.exit[a][b0];
-          continue;
+          return;
         }
         if (!loaded) {
           const Triangle& tri = tris_[ref.id];
           v[0] = v4(tri.v0), v[1] = v4(tri.v1), v[2] = v4(tri.v2);
           loaded = true;
         }
-        STAT(++g_strad; g_planes += b1 - b0; g_clipped += ref.aux);
-        switch (a) {
-          case 0: sweep_axis<0>(planes, v, ref, rb, b0, b1, bins); break;
-          case 1: sweep_axis<1>(planes, v, ref, rb, b0, b1, bins); break;
-          default: sweep_axis<2>(planes, v, ref, rb, b0, b1, bins);
-        }
-      }
+        sweep_axis<a>(planes, v, ref, rb, b0, b1, bins);
+      };
+      axis.template operator()<0>();
+      axis.template operator()<1>();
+      axis.template operator()<2>();
     }
   }
 
@@ -776,7 +808,6 @@ class SbvhBuilder {
 
   [[gnu::noinline]] Split spatial_split(const Range& r) {
     Split best;
-    STAT(++g_calls);
     const uint32_t k = spatial_bins(r.size());
     const SlabMap m(r.box, k);
     Planes planes;
@@ -813,8 +844,8 @@ class SbvhBuilder {
         if (uint64_t(nl) + nr > room) continue;
         const float pos = planes[a][i + 1];
         if (!(pos > r.box.lo[a] && pos < r.box.hi[a])) continue;
-        const float cost =
-            ct_ * area + ci_ * (area_of(lbox) * float(nl) + area_of({rlo[i + 1], rhi[i + 1]}) * float(nr));
+        const float cost = ct_ * area + ci_ * (area_of(lbox) * float(nl) +
+                                               area_of({rlo[i + 1], rhi[i + 1]}) * float(nr));
         if (cost < best.cost) {
           best.cost = cost;
           best.axis = a;
@@ -893,9 +924,14 @@ class SbvhBuilder {
         VBox pl, pu;
         const Poly* poly = exact ? &base : nullptr;
         switch (a) {
-          case 0: cut<0>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu); break;
-          case 1: cut<1>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu); break;
-          default: cut<2>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu);
+          case 0:
+            cut<0>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu);
+            break;
+          case 1:
+            cut<1>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu);
+            break;
+          default:
+            cut<2>(poly, VBox::of(ref), crossing_error(tb), pos, pl, pu);
         }
         Ref l = PrimRef::make(pl.box(), ref.id), u = PrimRef::make(pu.box(), ref.id);
         l.aux = u.aux = 1;
@@ -912,11 +948,11 @@ class SbvhBuilder {
         upper.push_back(ref);
       }
     }
-    upper.insert(upper.end(), refs_.begin() + rs, refs_.begin() + r.end);
+    upper.insert(upper.end(), refs_.get() + rs, refs_.get() + r.end);
     const uint32_t nl = w - r.begin, nr = uint32_t(upper.size());
     bool ok = nl > 0 && nr > 0;
     if (!ok && nr > 0) {  // all went up, all whole: put them back
-      std::copy(upper.begin(), upper.end(), refs_.begin() + r.begin);
+      std::copy(upper.begin(), upper.end(), refs_.get() + r.begin);
     } else if (ok) {
       const uint64_t free = uint64_t(r.cap) - r.begin - nl - nr;
       const uint32_t room_l = uint32_t(free * nl / (uint64_t(nl) + nr));
@@ -926,7 +962,7 @@ class SbvhBuilder {
       hi.begin = lo.cap;
       hi.end = hi.begin + nr;
       hi.cap = r.cap;
-      std::copy(upper.begin(), upper.end(), refs_.begin() + hi.begin);
+      std::copy(upper.begin(), upper.end(), refs_.get() + hi.begin);
       lo.depth = hi.depth = r.depth + 1;
       lo.box = bl.box();
       hi.box = br.box();
@@ -942,7 +978,7 @@ class SbvhBuilder {
   SbvhConfig cfg_;
   uint32_t min_leaf_ = 1, max_leaf_ = 8;
   float ct_ = 1.f, ci_ = 1.f, alpha_area_ = 0.f;
-  std::vector<Ref> refs_;
+  std::unique_ptr<Ref[]> refs_;
   MemCounter mem_;
 };
 

@@ -239,6 +239,43 @@ TEST(Sbvh, BadConfigurationIsAnError) {
   EXPECT_TRUE(build_sbvh(std::span<const Triangle>{}, {}).empty());
 }
 
+// A few huge triangles (floor, walls) among many small ones, as in architectural scenes: the
+// big ones straddle the slabs of every node down the tree and are chopped again and again (the
+// chopped references of deep nodes are the costly case of spatial binning).
+Scene big_and_small_scene(uint32_t small, uint64_t seed = 3) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  Scene s{"big-and-small", {}};
+  const float L = 100.f;
+  s.triangles.push_back({{0, 0, 0}, {L, 0, 0}, {L, 0, L}});  // floor
+  s.triangles.push_back({{0, 0, 0}, {L, 0, L}, {0, 0, L}});
+  s.triangles.push_back({{0, 0, 0}, {0, L, 0}, {0, L, L}});         // wall
+  s.triangles.push_back({{0, 0, 0}, {L, L, 0}, {0, L * 0.3f, L}});  // slanted
+  for (uint32_t i = 0; i < small; ++i) {
+    const Vec3f c{u(rng) * L, u(rng) * L, u(rng) * L};
+    const Vec3f d{u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f};
+    const Vec3f e{u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f};
+    s.triangles.push_back({c, c + d, c + e});
+  }
+  return s;
+}
+
+TEST(Sbvh, BigTrianglesAmongSmallOnes) {
+  const Scene s = big_and_small_scene(6000);
+  SbvhConfig one, two;
+  one.sah.threads = 1;
+  two.sah.threads = 2;
+  const BinaryTree t = build_sbvh(s.triangles, one);
+  check_tree(t, s.triangles, one, s.name);
+  check_coverage(t, s.triangles, s.name);
+  uint32_t big_refs = 0;
+  for (uint32_t tri : t.refs) big_refs += tri < 4;
+  EXPECT_GT(big_refs, 8u) << "the big triangles should be split";
+  EXPECT_TRUE(same_tree(t, build_sbvh(s.triangles, two))) << "1 vs 2 threads";
+  const double c_sbvh = sah_cost(t), c_sah = sah_cost(build_sah(s.triangles, one.sah));
+  EXPECT_LT(c_sbvh, c_sah) << "SBVH " << c_sbvh << " vs binned SAH " << c_sah;
+}
+
 TEST(Sbvh, TraversalMatchesBrute) {
   for (const auto& ns : scenes()) {
     const std::vector<Ray> rays = test::test_rays(ns.scene, 2000);

@@ -9,11 +9,15 @@ namespace raycode {
 // Spatial-split BVH (Stich, Friedrich, Dietrich, "Spatial Splits in Bounding Volume
 // Hierarchies", HPG 2009). Implemented in src/sbvh.cpp.
 //
-// Each node tries the binned SAH object split (centroid bins, sah.bins) and, when the children
-// of the best object split overlap by more than alpha · A(root), a spatial split: the node box is
-// cut into spatial_bins slabs per axis, each reference's triangle (clipped to its reference box)
-// is clipped against the slab planes to get the exact chopped boxes, and the plane with the best
-// SAH wins; references straddling it are then unsplit (kept on one side) where that is cheaper.
+// Each node tries the binned SAH object split (centroid bins: sah.bins, fewer in small nodes,
+// min(sah.bins, 4 + N/8)) and, when the children of the best object split overlap by more than
+// alpha · A(root) and the node has more than two references, a spatial split: the node box is
+// cut into min(spatial_bins, 4 + N/16) slabs per axis, each straddling reference's triangle is
+// chopped at the slab planes (pieces cut to its reference box: a conservative estimate), and the
+// plane with the best SAH among those whose children fit the node's reference room wins. It is
+// performed exactly: references straddling it are cut (triangle ∩ reference box ∩ half-space,
+// so reference boxes are exact up to a rounding margin) or unsplit (kept on one side) where
+// that is cheaper.
 // Leaves: N <= sah.min_leaf_refs, or C_int·N <= the best split cost and N <= sah.max_leaf_refs;
 // costs are the true SAH (C_trav + C_int·(A_L·N_L + A_R·N_R) / A).
 // The total references never exceed ref_budget × triangles: the free room is handed down to the
