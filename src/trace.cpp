@@ -15,20 +15,6 @@
 namespace raycode {
 namespace {
 
-TraceViews make_views(const Accel& a, uint64_t seed) {
-  TraceViews v;
-  v.bvh32 = a.bvh32_view();
-  v.skip_fixed = Accel::view(a.skip_fixed);
-  v.skip_random = Accel::view(a.skip_random);
-  v.raycode_axis = Accel::view(a.raycode_axis);
-  v.raycode_geo = Accel::view(a.raycode_geo);
-  v.ref_tris = a.ref_tris.data();
-  v.ref_prims = a.ref_prims.data();
-  v.tris = a.triangles.data();
-  v.triangle_count = a.triangle_count;
-  v.seed = seed;
-  return v;
-}
 
 // Runs body(begin, end) over [0, n) on `threads` threads (0 = all); one thread runs inline.
 template <class Body>
@@ -92,10 +78,25 @@ void trace_mode(Method m, const TraceViews& v, std::span<const Ray> rays, std::s
 
 }  // namespace
 
+TraceViews make_trace_views(const Accel& a, uint64_t seed) {
+  TraceViews v;
+  v.bvh32 = a.bvh32_view();
+  v.skip_fixed = Accel::view(a.skip_fixed);
+  v.skip_random = Accel::view(a.skip_random);
+  v.raycode_axis = Accel::view(a.raycode_axis);
+  v.raycode_geo = Accel::view(a.raycode_geo);
+  v.ref_tris = a.ref_tris.data();
+  v.ref_prims = a.ref_prims.data();
+  v.tris = a.triangles.data();
+  v.triangle_count = a.triangle_count;
+  v.seed = seed;
+  return v;
+}
+
 void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
            const TraceOptions& options, std::vector<RayCounters>* counters) {
   if (hits.size() != rays.size()) throw Error("trace: hits and rays differ in length");
-  const TraceViews v = make_views(accel, options.seed);
+  const TraceViews v = make_trace_views(accel, options.seed);
   if (options.mode == HitMode::Closest)
     trace_mode<ClosestHit>(options.method, v, rays, hits, options.threads, counters);
   else

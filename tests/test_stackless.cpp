@@ -20,20 +20,7 @@ using namespace raycode;
 
 namespace {
 
-TraceViews views_of(const Accel& a, uint64_t seed = 1) {
-  TraceViews v;
-  v.bvh32 = a.bvh32_view();
-  v.skip_fixed = Accel::view(a.skip_fixed);
-  v.skip_random = Accel::view(a.skip_random);
-  v.raycode_axis = Accel::view(a.raycode_axis);
-  v.raycode_geo = Accel::view(a.raycode_geo);
-  v.ref_tris = a.ref_tris.data();
-  v.ref_prims = a.ref_prims.data();
-  v.tris = a.triangles.data();
-  v.triangle_count = a.triangle_count;
-  v.seed = seed;
-  return v;
-}
+TraceViews views_of(const Accel& a, uint64_t seed = 1) { return make_trace_views(a, seed); }
 
 // Bvh32 index → BinaryTree node, by walking both in parallel (make_bvh32 puts child[0] at
 // index and child[1] at index + 1).

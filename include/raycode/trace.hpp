@@ -8,6 +8,7 @@
 #include "raycode/geom/ray.hpp"
 #include "raycode/method.hpp"
 #include "raycode/traverse/tags.hpp"
+#include "raycode/traverse/trace_ray.hpp"
 
 namespace raycode {
 
@@ -28,6 +29,9 @@ void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
 // [tmin, t_hit] meets (t_hit = tmax for misses), every ancestor's box being met too.
 std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> rays,
                                     std::span<const Hit> hits, uint32_t threads = 0);
+
+// Host pointers to an accel's arrays, as trace() and the tests hand them to trace_ray.
+TraceViews make_trace_views(const Accel& accel, uint64_t seed = 1);
 
 // Throws Error naming the first invalid ray (index and the problem).
 void check_rays(std::span<const Ray> rays);
