@@ -11,10 +11,16 @@ struct BoxRay {
   Vec3f org;
   Vec3f inv_dir;   // 1/d: a zero component gives ±inf with the sign of the zero
   uint32_t code;   // ray code (octant) of the direction
+  // Offsets of the near and far planes in a box read as float[6] (lo.xyz, hi.xyz): the near
+  // plane of an axis is hi (3 + axis) where the direction is negative, else lo (axis).
+  uint32_t near_x, near_y, near_z, far_x, far_y, far_z;
 };
 
 RAYCODE_HD inline BoxRay make_box_ray(const Ray& r) {
-  return {r.org, {1.f / r.dir.x, 1.f / r.dir.y, 1.f / r.dir.z}, ray_code(r.dir)};
+  const uint32_t c = ray_code(r.dir);
+  const uint32_t nx = (c & 1u) ? 3u : 0u, ny = (c & 2u) ? 4u : 1u, nz = (c & 4u) ? 5u : 2u;
+  return {r.org, {1.f / r.dir.x, 1.f / r.dir.y, 1.f / r.dir.z}, c, nx, ny, nz,
+          (nx + 3u) % 6u, (ny + 3u) % 6u, (nz + 3u) % 6u};
 }
 
 // Result of a slab test: the entry distance, and whether [tmin, tmax] meets the box.
@@ -35,13 +41,14 @@ inline constexpr float kSlabFarScale = 1.00000024f;
 // never misses a box the exact ray meets; a relative factor, independent of the scene's scale.
 RAYCODE_HD RAYCODE_FORCEINLINE SlabHit intersect_box(const Box3f& b, const BoxRay& r, float tmin,
                                                      float tmax) {
-  const bool nx = r.code & 1u, ny = r.code & 2u, nz = r.code & 4u;
-  const float tnx = ((nx ? b.hi.x : b.lo.x) - r.org.x) * r.inv_dir.x;
-  const float tny = ((ny ? b.hi.y : b.lo.y) - r.org.y) * r.inv_dir.y;
-  const float tnz = ((nz ? b.hi.z : b.lo.z) - r.org.z) * r.inv_dir.z;
-  const float tfx = ((nx ? b.lo.x : b.hi.x) - r.org.x) * r.inv_dir.x;
-  const float tfy = ((ny ? b.lo.y : b.hi.y) - r.org.y) * r.inv_dir.y;
-  const float tfz = ((nz ? b.lo.z : b.hi.z) - r.org.z) * r.inv_dir.z;
+  // Box3f is two Vec3f of three floats each, no padding: read it as float[6].
+  const float* f = &b.lo.x;
+  const float tnx = (f[r.near_x] - r.org.x) * r.inv_dir.x;
+  const float tny = (f[r.near_y] - r.org.y) * r.inv_dir.y;
+  const float tnz = (f[r.near_z] - r.org.z) * r.inv_dir.z;
+  const float tfx = (f[r.far_x] - r.org.x) * r.inv_dir.x;
+  const float tfy = (f[r.far_y] - r.org.y) * r.inv_dir.y;
+  const float tfz = (f[r.far_z] - r.org.z) * r.inv_dir.z;
   const float tn = max_f(max_f(max_f(tmin, tnx), tny), tnz);
   const float tf = min_f(min_f(min_f(tmax, tfx), tfy), tfz) * kSlabFarScale;
   return {tn, tn <= tf};
