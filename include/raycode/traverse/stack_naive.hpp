@@ -5,17 +5,13 @@
 // fixed skip layout and the second to give only average-case performance.
 #include <cstdint>
 
-#include "raycode/geom/slab.hpp"
-#include "raycode/layout/limits.hpp"
-#include "raycode/layout/bvh32.hpp"
-#include "raycode/traverse/recording.hpp"
-#include "raycode/traverse/tags.hpp"
+#include "raycode/traverse/stack_own_box.hpp"
 
 namespace raycode {
 
 // Child order tags. FixedOrder: child 0 (the lower side of the split) first, always.
 struct FixedOrder {
-  RAYCODE_HD constexpr uint32_t next_bit() { return 0u; }
+  RAYCODE_HD constexpr uint32_t first_child_bit(const Bvh32Node&, const BoxRay&) const { return 0u; }
 };
 
 // RandomOrder: one pseudo-random bit per push from a per-ray xorshift64 (Marsaglia 2003),
@@ -30,7 +26,7 @@ struct RandomOrder {
     x ^= x >> 31;
     state = x ? x : 0x2545F4914F6CDD1Dull;  // xorshift must not start at 0
   }
-  RAYCODE_HD uint32_t next_bit() {
+  RAYCODE_HD uint32_t first_child_bit(const Bvh32Node&, const BoxRay&) {
     state ^= state << 13;
     state ^= state >> 7;
     state ^= state << 17;
@@ -38,32 +34,11 @@ struct RandomOrder {
   }
 };
 
-// node_visits = box_tests: nodes made current. The stack holds the second child only.
 template <class HitKind, class Order, class CountKind, class LeafFn>
 RAYCODE_HD void traverse_stack_naive(const Bvh32View bvh, const BoxRay& ray, float tmin,
                                      float& tmax, LeafFn&& leaf, Counters<CountKind>& ctr,
                                      Order order) {
-  if (bvh.node_count == 0) return;
-  uint32_t stack[kMaxDepth];
-  uint32_t sp = 0;
-  uint32_t cur = 0;
-  for (;;) {
-    const Bvh32Node& n = bvh.nodes[cur];
-    ctr.node_visit();
-    ctr.box_test();
-    record_box_test(ctr, cur);
-    if (intersect_box(n.box, ray, tmin, tmax).hit) {
-      if (!n.is_leaf()) {
-        const uint32_t s = order.next_bit();
-        stack[sp++] = n.index + (s ^ 1u);
-        cur = n.index + s;
-        continue;
-      }
-      if (leaf(n.index, n.count(), tmax) && is_any_hit<HitKind>) return;
-    }
-    if (sp == 0) return;
-    cur = stack[--sp];
-  }
+  traverse_stack_own_box<HitKind>(bvh, ray, tmin, tmax, leaf, ctr, order);
 }
 
 }  // namespace raycode
