@@ -2,6 +2,7 @@
 
 #include "raycode/core/error.hpp"
 #include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/checked_walk.hpp"
 
 namespace raycode {
 
@@ -16,17 +17,7 @@ void validate(const BinaryTree& tree, uint32_t triangle_count) {
     if (tree.refs[i] >= triangle_count)
       throw Error(fmt::format("tree: reference {} names triangle {} of {}", i, tree.refs[i],
                               triangle_count));
-  std::vector<uint8_t> seen(tree.nodes.size(), 0);
-  struct Item {
-    uint32_t node, depth;
-  };
-  std::vector<Item> todo{{0, 1}};
-  while (!todo.empty()) {
-    const auto [k, depth] = todo.back();
-    todo.pop_back();
-    if (k >= tree.nodes.size()) throw Error(fmt::format("tree: node index {} out of range", k));
-    if (seen[k]++) throw Error(fmt::format("tree: node {} reached twice", k));
-    if (depth > kMaxDepth) throw Error(fmt::format("tree: depth exceeds the limit of {}", kMaxDepth));
+  checked_walk(tree.nodes.size(), "tree", kNoUnreachedNode, [&](uint32_t k, auto&& push) {
     const BinaryNode& n = tree.nodes[k];
     if (n.is_leaf()) {
       if (n.ref_count > kMaxLeafRefs)
@@ -34,7 +25,7 @@ void validate(const BinaryTree& tree, uint32_t triangle_count) {
                                 kMaxLeafRefs));
       if (uint64_t(n.first_ref) + n.ref_count > tree.refs.size())
         throw Error(fmt::format("tree: leaf {} references past the end", k));
-      continue;
+      return;
     }
     if (n.split_axis < 0 || n.split_axis > 2)
       throw Error(fmt::format("tree: inner node {} has split axis {}", k, n.split_axis));
@@ -42,11 +33,9 @@ void validate(const BinaryTree& tree, uint32_t triangle_count) {
       if (c >= tree.nodes.size()) throw Error(fmt::format("tree: node {} child out of range", k));
       if (!n.box.contains(tree.nodes[c].box))
         throw Error(fmt::format("tree: child {} box not inside parent {}", c, k));
-      todo.push_back({c, depth + 1});
+      push(c);
     }
-  }
-  for (size_t k = 0; k < tree.nodes.size(); ++k)
-    if (!seen[k]) throw Error(fmt::format("tree: node {} unreachable", k));
+  });
 }
 
 }  // namespace raycode

@@ -2,6 +2,7 @@
 
 #include "raycode/accel.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/layout/checked_walk.hpp"
 
 namespace raycode {
 
@@ -43,23 +44,12 @@ NodeArray<Bvh32Node> make_bvh32(const BinaryTree& tree) {
 
 void validate(const NodeArray<Bvh32Node>& nodes, uint32_t ref_count) {
   if (nodes.empty()) return;
-  std::vector<uint8_t> seen(nodes.size(), 0);
-  struct Item {
-    uint32_t node, depth;
-  };
-  std::vector<Item> todo{{0, 1}};
-  while (!todo.empty()) {
-    const auto [k, depth] = todo.back();
-    todo.pop_back();
-    if (k >= nodes.size()) throw Error(fmt::format("bvh32: node index {} out of range", k));
-    if (seen[k]++) throw Error(fmt::format("bvh32: node {} reached twice", k));
-    if (k == kPaddingNode) throw Error("bvh32: the padding node is referenced as a child");
-    if (depth > kMaxDepth) throw Error(fmt::format("bvh32: depth exceeds {}", kMaxDepth));
+  checked_walk(nodes.size(), "bvh32", padding_node_of(nodes.size()), [&](uint32_t k, auto&& push) {
     const Bvh32Node& n = nodes[k];
     if (n.is_leaf()) {
       if (uint64_t(n.index) + n.count() > ref_count)
         throw Error(fmt::format("bvh32: leaf {} references past the end", k));
-      continue;
+      return;
     }
     if (n.axis() > 2) throw Error(fmt::format("bvh32: node {} has split axis {}", k, n.axis()));
     if (uint64_t(n.index) + 1 >= nodes.size())
@@ -68,12 +58,9 @@ void validate(const NodeArray<Bvh32Node>& nodes, uint32_t ref_count) {
       if (c <= k) throw Error(fmt::format("bvh32: node {} has child {} not after it", k, c));
       if (!n.box.contains(nodes[c].box))
         throw Error(fmt::format("bvh32: child {} box not inside parent {}", c, k));
-      todo.push_back({c, depth + 1});
+      push(c);
     }
-  }
-  for (size_t k = 0; k < nodes.size(); ++k)
-    if (!seen[k] && !(k == kPaddingNode && nodes.size() > 1))
-      throw Error(fmt::format("bvh32: node {} unreachable", k));
+  });
 }
 
 }  // namespace raycode

@@ -4,6 +4,7 @@
 
 #include "raycode/accel.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/layout/checked_walk.hpp"
 #include "raycode/layout/raycode_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
 
@@ -183,23 +184,14 @@ void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count) {
                             kRayCodeMaxNodes));
   if (nodes[0].parent() != kRayCodeNoParent)
     throw Error(fmt::format("ray-code layout: root has parent {}", nodes[0].parent()));
-  std::vector<uint8_t> seen(nodes.size(), 0);
-  struct Item {
-    uint32_t node, depth;
-  };
-  std::vector<Item> todo{{0, 1}};
-  while (!todo.empty()) {
-    const auto [k, depth] = todo.back();
-    todo.pop_back();
-    if (seen[k]++) throw Error(fmt::format("ray-code layout: node {} reached twice", k));
-    if (k == kPaddingNode) throw Error("ray-code layout: the padding node is referenced as a child");
-    if (depth > kMaxDepth) throw Error(fmt::format("ray-code layout: depth exceeds {}", kMaxDepth));
+  checked_walk(nodes.size(), "ray-code layout", padding_node_of(nodes.size()),
+               [&](uint32_t k, auto&& push) {
     const RayCodeNode& n = nodes[k];
     if (n.is_leaf()) {
       if (n.count() == 0) throw Error(fmt::format("ray-code layout: leaf {} has no references", k));
       if (uint64_t(n.first()) + n.count() > ref_count)
         throw Error(fmt::format("ray-code layout: leaf {} references past the end", k));
-      continue;
+      return;
     }
     const uint32_t c = n.first();
     if (c <= k || uint64_t(c) + 1 >= nodes.size())
@@ -210,19 +202,16 @@ void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count) {
                                 nodes[ch].parent(), k));
       if (!n.box.contains(nodes[ch].box))
         throw Error(fmt::format("ray-code layout: child {} box not inside parent {}", ch, k));
-      todo.push_back({ch, depth + 1});
+      push(ch);
     }
-  }
-  for (size_t k = 0; k < nodes.size(); ++k)
-    if (!seen[k] && !(k == kPaddingNode && nodes.size() > 1))
-      throw Error(fmt::format("ray-code layout: node {} unreachable", k));
+  });
 }
 
 void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy) {
   validate(nodes, ref_count);
   for (size_t k = 0; k < nodes.size(); ++k) {
     const RayCodeNode& n = nodes[k];
-    if (n.is_leaf() || (k == kPaddingNode && nodes.size() > 1)) continue;
+    if (n.is_leaf() || k == padding_node_of(nodes.size())) continue;
     const uint32_t m = n.mask();
     const bool ok = policy == MaskPolicy::Axis
                         ? (m == 0xAAu || m == 0xCCu || m == 0xF0u)
