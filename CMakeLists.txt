@@ -29,10 +29,10 @@ if(RAYCODE_NATIVE)
 endif()
 
 # --- the library ---------------------------------------------------------------------------
-file(GLOB RAYCODE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE RAYCODE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(raycode STATIC ${RAYCODE_SOURCES})
 target_include_directories(raycode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(raycode PRIVATE ${STB_INCLUDE_DIR})
+target_include_directories(raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/cuda ${STB_INCLUDE_DIR})
 target_link_libraries(raycode PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                       PRIVATE assimp::assimp ZLIB::ZLIB)
 

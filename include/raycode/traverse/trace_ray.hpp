@@ -5,7 +5,7 @@
 
 #include "raycode/geom/ray.hpp"
 #include "raycode/geom/slab.hpp"
-#include "raycode/geom/triangle_leaf.hpp"
+#include "raycode/traverse/triangle_leaf.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/raycode_node.hpp"
 #include "raycode/layout/skip_node.hpp"

@@ -2,7 +2,7 @@
 
 #include "raycode/accel.hpp"
 #include "raycode/core/error.hpp"
-#include "raycode/layout/checked_walk.hpp"
+#include "layout/checked_walk.hpp"
 
 namespace raycode {
 

@@ -19,7 +19,7 @@
 #include <memory>
 #include <vector>
 
-#include "raycode/build/sah_binning.hpp"
+#include "build/binning.hpp"
 #include "raycode/core/error.hpp"
 
 namespace raycode {

@@ -2,7 +2,7 @@
 
 #include "raycode/core/error.hpp"
 #include "raycode/layout/binary_tree.hpp"
-#include "raycode/layout/checked_walk.hpp"
+#include "layout/checked_walk.hpp"
 
 namespace raycode {
 

@@ -4,7 +4,7 @@
 
 #include "raycode/accel.hpp"
 #include "raycode/core/error.hpp"
-#include "raycode/layout/checked_walk.hpp"
+#include "layout/checked_walk.hpp"
 #include "raycode/layout/raycode_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
 

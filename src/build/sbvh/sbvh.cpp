@@ -47,7 +47,7 @@
 #include <immintrin.h>
 #endif
 
-#include "raycode/build/sah_binning.hpp"
+#include "build/binning.hpp"
 #include "raycode/core/error.hpp"
 
 namespace raycode {

@@ -11,7 +11,7 @@
 #if defined(RAYCODE_HAVE_CUDA)
 #include <cuda_runtime_api.h>
 
-#include "../cuda/raycode_cuda_launch.hpp"
+#include "raycode_cuda_launch.hpp"
 #endif
 
 namespace raycode {
