@@ -13,6 +13,12 @@ option(RAYCODE_NATIVE "Compile for the host CPU (-march=native)" ON)
 option(RAYCODE_TESTS "Build the tests" ON)
 option(RAYCODE_BENCH "Build the Google Benchmark suite" ON)
 set(RAYCODE_CUDA "AUTO" CACHE STRING "Build the CUDA kernels: AUTO (when nvcc is found), ON, OFF")
+set_property(CACHE RAYCODE_CUDA PROPERTY STRINGS AUTO ON OFF)
+set(RAYCODE_EMBREE "AUTO" CACHE STRING "Build the Embree 3 comparison peer: AUTO (when found), ON, OFF")
+set_property(CACHE RAYCODE_EMBREE PROPERTY STRINGS AUTO ON OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 find_package(TBB REQUIRED)
 find_package(assimp REQUIRED)
@@ -20,10 +26,8 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
-find_package(embree 3 REQUIRED)
-find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra)
 if(RAYCODE_NATIVE)
   add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-march=native>)
 endif()
@@ -31,8 +35,10 @@ endif()
 # --- the library ---------------------------------------------------------------------------
 file(GLOB_RECURSE RAYCODE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(raycode STATIC ${RAYCODE_SOURCES})
-target_include_directories(raycode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/cuda ${STB_INCLUDE_DIR})
+# Only include/ is public; src/ and cuda/ stay out of the installed interface.
+target_include_directories(raycode PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/cuda)
 target_link_libraries(raycode PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                       PRIVATE assimp::assimp ZLIB::ZLIB)
 
@@ -57,7 +63,8 @@ if(RAYCODE_HAVE_CUDA AND RAYCODE_CUDA_SOURCES)
   add_library(raycode_cuda STATIC ${RAYCODE_CUDA_SOURCES})
   # Device code is C++17 (CMake 3.25 cannot ask nvcc 13 for C++20); the shared headers keep to it.
   set_target_properties(raycode_cuda PROPERTIES CUDA_STANDARD 17 CUDA_SEPARABLE_COMPILATION OFF)
-  target_include_directories(raycode_cuda PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(raycode_cuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   # --fmad=false: no contraction into FMA, so the GPU computes bit for bit what the CPU does.
   target_compile_options(raycode_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --fmad=false>)
   target_link_libraries(raycode_cuda PUBLIC CUDA::cudart)
@@ -66,10 +73,30 @@ if(RAYCODE_HAVE_CUDA AND RAYCODE_CUDA_SOURCES)
 endif()
 
 # --- Embree 3, the comparison peer (benchmarks, the CLI's bench and tests only) -----------
-file(GLOB RAYCODE_PEER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer/*.cpp)
-add_library(raycode_embree STATIC ${RAYCODE_PEER_SOURCES})
-target_include_directories(raycode_embree PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
-target_link_libraries(raycode_embree PUBLIC raycode PRIVATE embree)
+# raycode_embree always exists; RAYCODE_HAVE_EMBREE tells its users whether the peer is in.
+set(RAYCODE_HAVE_EMBREE OFF)
+if(RAYCODE_EMBREE STREQUAL "ON")
+  find_package(embree 3 REQUIRED)
+  set(RAYCODE_HAVE_EMBREE ON)
+elseif(RAYCODE_EMBREE STREQUAL "AUTO")
+  find_package(embree 3 QUIET)
+  if(embree_FOUND)
+    set(RAYCODE_HAVE_EMBREE ON)
+  endif()
+elseif(NOT RAYCODE_EMBREE STREQUAL "OFF")
+  message(FATAL_ERROR "RAYCODE_EMBREE must be AUTO, ON or OFF, not '${RAYCODE_EMBREE}'")
+endif()
+if(RAYCODE_HAVE_EMBREE)
+  file(GLOB RAYCODE_PEER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer/*.cpp)
+  add_library(raycode_embree STATIC ${RAYCODE_PEER_SOURCES})
+  target_include_directories(raycode_embree PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+  target_link_libraries(raycode_embree PUBLIC raycode PRIVATE embree)
+  target_compile_definitions(raycode_embree PUBLIC RAYCODE_HAVE_EMBREE=1)
+else()
+  add_library(raycode_embree INTERFACE)
+  target_link_libraries(raycode_embree INTERFACE raycode)
+endif()
+message(STATUS "raycode: Embree 3 peer ${RAYCODE_HAVE_EMBREE} (RAYCODE_EMBREE=${RAYCODE_EMBREE})")
 
 # --- the command-line tool ------------------------------------------------------------------
 file(GLOB RAYCODE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
@@ -111,4 +138,40 @@ if(RAYCODE_TESTS)
   add_executable(readme_example ${CMAKE_CURRENT_SOURCE_DIR}/tests/readme_example.cpp)
   target_link_libraries(readme_example PRIVATE raycode)
   add_test(NAME readme_example COMMAND readme_example)
+  # The installed package as an outside project sees it: install into a prefix under the
+  # build tree, then configure, build and run tests/install/consumer with find_package(raycode).
+  add_test(NAME install_consumer
+           COMMAND ${CMAKE_COMMAND}
+                   -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/install_consumer
+                   -DGENERATOR=${CMAKE_GENERATOR}
+                   -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                   "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                   -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/run_consumer.cmake)
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
 endif()
+
+# --- install: headers, the static libraries, the CLI and a CMake package (raycode::) -------
+set(RAYCODE_EXPORTED raycode)
+set(RAYCODE_PACKAGE_CUDA OFF)  # raycode-config.cmake then finds CUDAToolkit for raycode_cuda
+if(TARGET raycode_cuda)
+  list(APPEND RAYCODE_EXPORTED raycode_cuda)
+  set(RAYCODE_PACKAGE_CUDA ON)
+endif()
+install(TARGETS ${RAYCODE_EXPORTED} EXPORT raycode-targets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS raycode_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/raycode DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(RAYCODE_CONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/raycode)
+install(EXPORT raycode-targets NAMESPACE raycode:: DESTINATION ${RAYCODE_CONFIG_DIR})
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/raycode-config.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/raycode-config.cmake
+                              INSTALL_DESTINATION ${RAYCODE_CONFIG_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/raycode-config-version.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/raycode-config.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/raycode-config-version.cmake
+        DESTINATION ${RAYCODE_CONFIG_DIR})

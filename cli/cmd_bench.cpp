@@ -1,20 +1,23 @@
 // raycode bench [SCENE] [--builder B] [--methods all] [--kinds primary,diffuse,inside]
 //               [--width W --height H] [--threads-list 1,all] [--repeat K] [--json FILE]
 // A table of rays/s (per thread count) and per-ray counters for each method × ray kind, plus
-// Embree 3 (rtcIntersect1 / rtcOccluded1 per ray) on the same rays. The JSON file holds an
-// object with the run's settings and "results": one stats object (as `trace` writes) per
-// kind × method × thread count, each with an added "kind".
+// Embree 3 (rtcIntersect1 / rtcOccluded1 per ray) on the same rays when raycode is built with it
+// (RAYCODE_EMBREE). The JSON file holds an object with the run's settings, "embree" (the id of
+// the Embree rows, or null when there are none) and "results": one stats object (as `trace`
+// writes) per kind × method × thread count, each with an added "kind".
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
 
 #include "common.hpp"
-#include "peer/embree_peer.hpp"
 #include "progress.hpp"
 #include "raycode/core/error.hpp"
 #include "raycode/raygen.hpp"
 #include "raycode/stats.hpp"
 #include "raycode/trace.hpp"
+#if RAYCODE_HAVE_EMBREE
+#include "peer/embree_peer.hpp"
+#endif
 
 namespace raycode::cli {
 namespace {
@@ -31,7 +34,9 @@ struct BenchArgs {
   bool no_embree = false, octant_dirs = false;
 };
 
+#if RAYCODE_HAVE_EMBREE
 constexpr const char* kEmbreeId = "embree-rtcIntersect1";
+#endif
 
 int run_bench(const BenchArgs& a) {
   const Builder builder = parse_builder(a.builder);
@@ -43,11 +48,15 @@ int run_bench(const BenchArgs& a) {
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const Scene scene = load_scene_cli(a.scene);
   const Accel accel = build_accel_cli(scene, builder);
+#if RAYCODE_HAVE_EMBREE
   std::unique_ptr<peer::EmbreeScene> embree;
   if (!a.no_embree) {
     Progress p("building the Embree scene");
     embree = std::make_unique<peer::EmbreeScene>(scene);
   }
+#else
+  if (!a.no_embree) fmt::print("no Embree rows: raycode was built without Embree 3 (RAYCODE_EMBREE)\n");
+#endif
   const std::string device = cpu_device_name();
   Camera cam = default_camera(scene.bounds());
   if (!a.eye.empty()) cam.eye = parse_vec3(a.eye, "--eye");
@@ -138,6 +147,7 @@ int run_bench(const BenchArgs& a) {
                  s.nodes ? fmt::format("{}", s.bytes / s.nodes) : "-", s.bytes / 1024.0);
       emit(s, secs);
     }
+#if RAYCODE_HAVE_EMBREE
     if (embree) {
       RunStats s;
       s.scene = scene.name;
@@ -160,12 +170,16 @@ int run_bench(const BenchArgs& a) {
                  rays.size(), rates, "-", "-", "-", "-", "-", "-", "-");
       emit(s, secs);
     }
+#endif
   }
   if (!a.json.empty()) {
     nlohmann::json j = {{"scene", scene.name}, {"triangles", scene.triangles.size()},
                         {"builder", builder_id(builder)}, {"device", device},
                         {"width", a.width}, {"height", a.height}, {"repeats", a.repeat},
-                        {"threads", threads}, {"results", results}};
+                        {"threads", threads}, {"embree", nullptr}, {"results", results}};
+#if RAYCODE_HAVE_EMBREE
+    if (embree) j["embree"] = kEmbreeId;
+#endif
     write_json_file(a.json, j.dump(2));
   }
   return 0;
@@ -175,7 +189,7 @@ int run_bench(const BenchArgs& a) {
 
 Command add_bench_command(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
-  CLI::App* sub = app.add_subcommand("bench", "Rays/s and counters per method and ray kind, with Embree 3");
+  CLI::App* sub = app.add_subcommand("bench", "Rays/s and counters per method and ray kind, with Embree 3 when built in");
   sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--methods", a->methods, "Method ids, comma-separated, or all (= every method but brute)");

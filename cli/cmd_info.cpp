@@ -38,7 +38,12 @@ double time_build(const Scene& scene, Builder b, uint32_t threads, uint32_t repe
         t = build_sbvh(scene.triangles, c);
         break;
       }
-      case Builder::Median: t = build_median(scene.triangles); break;
+      case Builder::Median: {
+        MedianConfig c;
+        c.threads = threads;
+        t = build_median(scene.triangles, c);
+        break;
+      }
     }
     best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }

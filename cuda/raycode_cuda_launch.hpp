@@ -1,5 +1,5 @@
 #pragma once
-// The launcher the host side (src/gpu.cpp) calls; defined in trace_kernels.cu.
+// The launcher the host side (src/trace/gpu.cpp) calls; defined in trace_kernels.cu.
 #include <cuda_runtime_api.h>
 
 #include <cstdint>
@@ -7,6 +7,7 @@
 #include "raycode/traverse/trace_ray.hpp"
 
 namespace raycode {
+// Launches trace_ray<m> over n rays; false (nothing launched) when m is not in the method table.
 bool launch_trace(Method m, bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits,
                   uint32_t n, cudaStream_t stream);
 }  // namespace raycode

@@ -29,19 +29,9 @@ static void launch(bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits
 
 bool launch_trace(Method m, bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits,
                   uint32_t n, cudaStream_t stream) {
-  switch (m) {
-    case Method::Brute: launch<Method::Brute>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::StackDist: launch<Method::StackDist>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::StackAxis: launch<Method::StackAxis>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::StackNaive: launch<Method::StackNaive>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::StackRandom: launch<Method::StackRandom>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::SkipFixed: launch<Method::SkipFixed>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::SkipRandom: launch<Method::SkipRandom>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::RaycodeAxis: launch<Method::RaycodeAxis>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::RaycodeGeo: launch<Method::RaycodeGeo>(any_hit, v, rays, hits, n, stream); return true;
-    case Method::Hapala: launch<Method::Hapala>(any_hit, v, rays, hits, n, stream); return true;
-  }
-  return false;
+  return dispatch_method(m, [&](auto method) {
+    launch<decltype(method)::value>(any_hit, v, rays, hits, n, stream);
+  });
 }
 
 }  // namespace raycode

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The figures of the closing notes, on ../shared/scenes (run on a quiet machine):
+# The benchmark figures, on the scenes of ../shared/scenes, the optional folder of benchmark
+# scenes beside the checkout (run on a quiet machine):
 #   scripts/figures.sh [BUILD/bin/raycode] [OUTDIR]   (default build/release/bin/raycode, bench/results/cpu-DATE)
 set -euo pipefail
 cd "$(dirname "$0")/.."

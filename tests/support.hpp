@@ -36,7 +36,8 @@ size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays,
                           const std::string& context);
 std::vector<Hit> brute_hits(const Accel& accel, const std::vector<Ray>& rays);
 
-// A file of ../shared/scenes, or an empty path when the folder or file is absent.
+// A file of the optional benchmark scene folder beside the checkout (RAYCODE_SHARED_SCENES,
+// default ../shared/scenes), or an empty path when the folder or file is absent.
 std::filesystem::path shared_scene(const std::string& file);
 
 // A fresh directory under the system temp dir for a test's files.

@@ -9,6 +9,7 @@
 
 #include "raycode/build/median.hpp"
 #include "raycode/build/sah.hpp"
+#include "raycode/build/sbvh.hpp"
 #include "raycode/build/tree_stats.hpp"
 #include "raycode/core/error.hpp"
 #include "support.hpp"
@@ -306,7 +307,7 @@ TEST(Build, SahScaleInvariant) {
   // No absolute epsilons: a scene scaled by a power of two (exact in float) gives the same tree,
   // reference for reference. soup-1e-4 and soup-1e4 are not exact scalings (the vertices are
   // rounded), which moves a few centres across bin boundaries and changes a few subtrees
-  // (some 10% of the nodes differ by position): for them the SAH cost must agree to 1e-5.
+  // (nodes may differ by position): for them the SAH cost must agree to 1e-5.
   const auto scenes = test::adversarial_scenes();
   const Scene* base = nullptr;
   for (const auto& s : scenes)
@@ -355,8 +356,11 @@ TEST(Build, StatsOfEmptyAndPeakEstimate) {
   EXPECT_EQ(s.nodes, 0u);
   EXPECT_EQ(s.sah_cost, 0.0);
   EXPECT_EQ(s.epo, 0.0);
-  EXPECT_EQ(sah_peak_bytes(0), 0u);
-  EXPECT_GT(sah_peak_bytes(1000), 1000u * sizeof(Triangle) / 2);
+  // Every builder reports its measured peak working memory; none for an empty scene.
+  EXPECT_EQ(build_sah({}).peak_bytes, 0u);
+  const std::vector<Triangle> tris = random_triangles(1000, 7);
+  for (const BinaryTree& t : {build_sah(tris), build_median(tris), build_sbvh(tris)})
+    EXPECT_GT(t.peak_bytes, 1000u * sizeof(Triangle) / 2);
 }
 
 }  // namespace

@@ -154,10 +154,19 @@ TEST(Cli, InfoAndBenchRun) {
   r = run_cli(fmt::format("bench proc:soup --methods stack-dist --kinds primary,inside --width 16 --height 16 "
                           "--repeat 1 --json {}", q(dir / "bench.json")), dir);
   ASSERT_EQ(r.rc, 0) << r.err;
+#if RAYCODE_HAVE_EMBREE
   EXPECT_NE(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+#else
+  EXPECT_EQ(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+#endif
   const nlohmann::json b = nlohmann::json::parse(slurp(dir / "bench.json"));
   EXPECT_FALSE(b["results"].empty());
   for (const auto& row : b["results"]) EXPECT_GT(row["rays_per_s"].get<double>(), 0.0);
+#if RAYCODE_HAVE_EMBREE
+  EXPECT_EQ(b["embree"], "embree-rtcIntersect1");
+#else
+  EXPECT_TRUE(b["embree"].is_null());
+#endif
 }
 
 TEST(Cli, BadInputsFailWithOneLine) {

@@ -2,6 +2,7 @@
 // closest hit: same hit/miss and t within 1e-4 relative; shadow rays, any hit: same occlusion.
 #include <gtest/gtest.h>
 
+#if RAYCODE_HAVE_EMBREE
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +16,7 @@ using namespace raycode;
 
 namespace {
 
-// The camera of the figures (DESIGN §6 / the issue): inside Sponza, along the nave.
+// The camera of the benchmark figures (scripts/figures.sh): inside Sponza, along the nave.
 Camera sponza_camera() { return {{-14.f, 3.f, 0.f}, {0.f, 4.5f, 0.f}, {0.f, 1.f, 0.f}, 65.f}; }
 
 struct Disagreement {
@@ -130,3 +131,11 @@ TEST(Embree, AgreesOnSponza) {
     EXPECT_LE(d.ill_conditioned + d.near_origin, rays.size() / 1000) << ray_kind_id(kind);
   }
 }
+
+#else
+
+TEST(Embree, AgreesOnSponza) {
+  GTEST_SKIP() << "raycode was built without Embree 3 (RAYCODE_EMBREE=OFF, or AUTO and not found): skipped";
+}
+
+#endif  // RAYCODE_HAVE_EMBREE

@@ -47,3 +47,30 @@ TEST(Gpu, ReportsWhyWhenUnavailable) {
   std::vector<Hit> hits(1);
   EXPECT_THROW(gpu_trace(accel, rays, hits, {}), Error);
 }
+
+// An unknown method, or one whose layout the accel lacks, is the same Error on both devices
+// (checked before the device is, so this runs with or without a GPU).
+TEST(Gpu, BadMethodFailsAsOnCpu) {
+  Accel accel = build_accel(test::adversarial_scenes().at(1).scene, Builder::Sah);
+  std::vector<Ray> rays(1);
+  rays[0].dir = {0, 0, 1};
+  std::vector<Hit> hits(1);
+  auto message = [&](auto&& run) -> std::string {
+    try {
+      run();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const TraceOptions unknown{.method = static_cast<Method>(kMethodCount + 3)};
+  const std::string cpu = message([&] { trace(accel, rays, hits, unknown); });
+  EXPECT_NE(cpu.find("unknown method"), std::string::npos) << cpu;
+  EXPECT_EQ(message([&] { gpu_trace(accel, rays, hits, unknown); }), cpu);
+  EXPECT_THROW((void)accel.layout_nodes(unknown.method), Error);
+  accel.skip_fixed.clear();
+  const TraceOptions skip{.method = Method::SkipFixed};
+  const std::string cpu_skip = message([&] { trace(accel, rays, hits, skip); });
+  EXPECT_NE(cpu_skip.find("'skip-fixed' is unavailable"), std::string::npos) << cpu_skip;
+  EXPECT_EQ(message([&] { gpu_trace(accel, rays, hits, skip); }), cpu_skip);
+}

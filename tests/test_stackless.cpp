@@ -1,6 +1,6 @@
 // The stackless layouts and traversals (skip, ray-code, hapala) and the naive orders: the
-// seed's own example, the masks, the equivalence of stack-axis / raycode-axis / hapala, the
-// bounded loops, and validate() on corrupted layouts. (Every method × builder against brute is
+// worked example of docs/raycode-method.md, the masks, the equivalence of stack-axis /
+// raycode-axis / hapala, the bounded loops, and validate() on corrupted layouts. (Every method × builder against brute is
 // tests/test_traversal.cpp.)
 #include <gtest/gtest.h>
 
@@ -20,7 +20,25 @@ using namespace raycode;
 
 namespace {
 
-TraceViews views_of(const Accel& a, uint64_t seed = 1) { return make_trace_views(a, seed); }
+// A layout with its map to the build tree: tree_node[k] is the BinaryTree node of nodes[k].
+template <class Node>
+struct MappedLayout {
+  NodeArray<Node> nodes;
+  std::vector<uint32_t> tree_node;
+};
+using SkipLayout = MappedLayout<SkipNode>;
+using RayCodeLayout = MappedLayout<RayCodeNode>;
+
+SkipLayout skip_layout(const BinaryTree& t, SkipOrder order, uint64_t seed = kSkipRandomSeed) {
+  SkipLayout l;
+  l.nodes = make_skip_layout(t, order, seed, &l.tree_node);
+  return l;
+}
+RayCodeLayout raycode_layout(const BinaryTree& t, MaskPolicy policy) {
+  RayCodeLayout l;
+  l.nodes = make_raycode_layout(t, policy, &l.tree_node);
+  return l;
+}
 
 // Bvh32 index → BinaryTree node, by walking both in parallel (make_bvh32 puts child[0] at
 // index and child[1] at index + 1).
@@ -137,7 +155,8 @@ TEST(RayCodeMask, SeedTablesFromSplitAxis) {
 }
 
 TEST(RayCodeMask, SeedExampleSplitXDirectionMinusPlusMinusSwaps) {
-  // The notes' example: split along X, (d_x, d_y, d_z) = (−, +, −) → c = 5, s = 0xAA & 2^5 ≠ 0.
+  // The example of docs/raycode-method.md: split along X, (d_x, d_y, d_z) = (−, +, −) → c = 5,
+  // s = 0xAA & 2^5 ≠ 0.
   const uint32_t c = ray_code({-1.f, 1.f, -1.f});
   EXPECT_EQ(c, 5u);
   EXPECT_EQ(raycode_axis_mask(0) & (1u << c), 32u);
@@ -148,7 +167,7 @@ TEST(RayCodeMask, SeedExampleSplitXDirectionMinusPlusMinusSwaps) {
   t.nodes[0] = {{{0, 0, 0}, {2, 1, 1}}, {1, 2}, 0, 0, 0};
   t.nodes[1] = {{{0, 0, 0}, {1, 1, 1}}, {0, 0}, 0, 1, -1};
   t.nodes[2] = {{{1, 0, 0}, {2, 1, 1}}, {0, 0}, 1, 1, -1};
-  const RayCodeLayout lay = make_raycode_layout(t, MaskPolicy::Axis);
+  const RayCodeLayout lay = raycode_layout(t, MaskPolicy::Axis);
   ASSERT_EQ(lay.nodes.size(), 4u);  // root, the padding node, the pair
   EXPECT_EQ(lay.nodes[0].mask(), 0xAAu);
   EXPECT_EQ(lay.nodes[0].first_child(c), lay.nodes[0].first() + 1);
@@ -188,7 +207,7 @@ TEST(RayCodeMask, GeoAgreesWithAxisForWellSeparatedChildren) {
   const Scene s = make_procedural_scene("soup", 3000);
   for (Builder b : {Builder::Sah, Builder::Median}) {
     const Accel acc = build_accel(s, b);
-    const RayCodeLayout geo = make_raycode_layout(acc.tree, MaskPolicy::Geo);
+    const RayCodeLayout geo = raycode_layout(acc.tree, MaskPolicy::Geo);
     uint32_t separated = 0;
     for (size_t k = 0; k < geo.nodes.size(); ++k) {
       if (geo.tree_node[k] == kNoTreeNode) continue;  // the padding node
@@ -221,8 +240,8 @@ TEST(StacklessLayouts, ConversionsKeepTheTreeOnEveryBuilder) {
       EXPECT_EQ(acc.layout_nodes(Method::Hapala), padded) << ctx;
       EXPECT_EQ(acc.layout_nodes(Method::SkipRandom), n) << ctx;
       EXPECT_EQ(acc.layout_bytes(Method::RaycodeGeo), 32u * padded) << ctx;
-      const SkipLayout skip = make_skip_layout(acc.tree, SkipOrder::Fixed);
-      const RayCodeLayout rc = make_raycode_layout(acc.tree, MaskPolicy::Axis);
+      const SkipLayout skip = skip_layout(acc.tree, SkipOrder::Fixed);
+      const RayCodeLayout rc = raycode_layout(acc.tree, MaskPolicy::Axis);
       if (n > 1) {
         EXPECT_EQ(rc.tree_node[kPaddingNode], kNoTreeNode) << ctx;
         EXPECT_EQ(rc.nodes[kPaddingNode].parent(), kRayCodeNoParent) << ctx;
@@ -266,9 +285,9 @@ TEST(StacklessLayouts, ConversionsKeepTheTreeOnEveryBuilder) {
 
 TEST(StacklessLayouts, SkipRandomIsASeededShuffle) {
   const Accel acc = build_accel(make_procedural_scene("soup", 4000), Builder::Sah);
-  const SkipLayout a = make_skip_layout(acc.tree, SkipOrder::Random, 42);
-  const SkipLayout b = make_skip_layout(acc.tree, SkipOrder::Random, 42);
-  const SkipLayout c = make_skip_layout(acc.tree, SkipOrder::Random, 43);
+  const SkipLayout a = skip_layout(acc.tree, SkipOrder::Random, 42);
+  const SkipLayout b = skip_layout(acc.tree, SkipOrder::Random, 42);
+  const SkipLayout c = skip_layout(acc.tree, SkipOrder::Random, 43);
   EXPECT_EQ(a.tree_node, b.tree_node);
   EXPECT_NE(a.tree_node, c.tree_node);
   validate(a.nodes, uint32_t(acc.tree.refs.size()));
@@ -284,8 +303,8 @@ TEST(StacklessLayouts, SkipRandomIsASeededShuffle) {
 
 TEST(StacklessLayouts, EmptyTreeGivesEmptyLayouts) {
   const BinaryTree empty;
-  EXPECT_TRUE(make_skip_layout(empty, SkipOrder::Fixed).nodes.empty());
-  EXPECT_TRUE(make_raycode_layout(empty, MaskPolicy::Geo).nodes.empty());
+  EXPECT_TRUE(make_skip_layout(empty, SkipOrder::Fixed).empty());
+  EXPECT_TRUE(make_raycode_layout(empty, MaskPolicy::Geo).empty());
   float tmax = INFINITY;
   Counters<Counting> ctr;
   const BoxRay br = make_box_ray({{0, 0, 0}, 0.f, {1, 0, 0}, INFINITY});
@@ -396,9 +415,9 @@ TEST(StacklessTraversal, StackAxisRaycodeAxisAndHapalaTestTheSameBoxes) {
     const std::vector<Ray> rays = test::test_rays(ns.scene, 600, 21);
     for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
       const Accel acc = build_accel(ns.scene, b);
-      const TraceViews v = views_of(acc);
+      const TraceViews v = make_trace_views(acc);
       const std::vector<uint32_t> from_bvh = bvh32_tree_nodes(acc);
-      const std::vector<uint32_t> from_rc = make_raycode_layout(acc.tree, MaskPolicy::Axis).tree_node;
+      const std::vector<uint32_t> from_rc = raycode_layout(acc.tree, MaskPolicy::Axis).tree_node;
       for (size_t i = 0; i < rays.size(); ++i) {
         Hit h0, h1, h2;
         const auto s = tested_boxes<Method::StackAxis, ClosestHit>(v, rays[i], from_bvh, h0);
@@ -472,9 +491,9 @@ TEST(StacklessTraversal, LoopsAreBoundedOnAdversarialTrees) {
       const BinaryTree t = make_shape(shape, size);
       validate(t, 1);
       const uint32_t n = uint32_t(t.nodes.size());
-      const RayCodeLayout rc = make_raycode_layout(t, MaskPolicy::Axis);
-      const RayCodeLayout geo = make_raycode_layout(t, MaskPolicy::Geo);
-      const SkipLayout skip = make_skip_layout(t, SkipOrder::Random, 7);
+      const RayCodeLayout rc = raycode_layout(t, MaskPolicy::Axis);
+      const RayCodeLayout geo = raycode_layout(t, MaskPolicy::Geo);
+      const SkipLayout skip = skip_layout(t, SkipOrder::Random, 7);
       validate(rc.nodes, 1, MaskPolicy::Axis);
       validate(geo.nodes, 1, MaskPolicy::Geo);
       validate(skip.nodes, 1);
@@ -503,8 +522,8 @@ TEST(StacklessTraversal, LoopsAreBoundedOnAdversarialTrees) {
 
 TEST(StacklessTraversal, CorruptedTreesTerminate) {
   const BinaryTree t = make_shape("balanced", 64);
-  const RayCodeLayout rc = make_raycode_layout(t, MaskPolicy::Axis);
-  const SkipLayout skip = make_skip_layout(t, SkipOrder::Fixed);
+  const RayCodeLayout rc = raycode_layout(t, MaskPolicy::Axis);
+  const SkipLayout skip = skip_layout(t, SkipOrder::Fixed);
   const uint32_t n = uint32_t(rc.nodes.size());
   std::mt19937_64 rng(17);
   uint32_t caught = 0;

@@ -44,17 +44,19 @@ struct Accel {
   static RayCodeView view(const NodeArray<RayCodeNode>& v) {
     return {v.data(), static_cast<uint32_t>(v.size())};
   }
-  // Bytes of the node layout a method traverses (not counting triangles).
-  uint64_t layout_bytes(Method m) const;
+  // Nodes and bytes of the node layout a method traverses (layout_of(m); not counting
+  // triangles; every node is 32 bytes). Throws Error for an unknown method.
   uint64_t layout_nodes(Method m) const;
+  uint64_t layout_bytes(Method m) const;
 };
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options = {});
 
-// The stackless layouts (skip-pointer, ray-code) of an accel, made from its tree; defined
-// with those layouts (src/stackless_layouts.cpp).
-void make_stackless_layouts(Accel& accel);
-uint64_t stackless_layout_nodes(const Accel& accel, Method m);
+// What trace() and gpu_trace() check before anything else, so that both devices fail alike:
+// throws Error for a value outside the method table (throw_unknown_method) and for a method
+// whose layout the accel lacks while its tree is not empty ("method 'skip-fixed' is
+// unavailable: the accel has no skip-fixed layout").
+void check_method(const Accel& accel, Method m);
 
 // Convert a build tree to the 32-byte standard layout (children adjacent: the converter
 // places them so); throws Error on a malformed tree.

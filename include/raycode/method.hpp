@@ -1,5 +1,6 @@
 #pragma once
-// The traversal methods and their stable ids (DESIGN §2). Host only.
+// The traversal methods' stable string ids (from the table in traverse/method_id.hpp), the
+// builders and the hit modes. Host only.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -8,10 +9,15 @@
 
 namespace raycode {
 
-
+// "stack-dist", ...; "?" for a value outside the table.
 std::string_view method_id(Method m);
 // Throws raycode::Error naming the valid ids when the id is unknown.
 Method parse_method(std::string_view id);
+// The one error for a Method value outside the table, whoever meets it (CPU tracer, GPU
+// launcher, layout queries): raycode::Error "unknown method N (valid: 0..9)".
+[[noreturn]] void throw_unknown_method(Method m);
+// "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo"; "none" for brute's.
+std::string_view layout_id(Layout l);
 // Every method, brute first.
 std::vector<Method> all_methods();
 // "all" → every method; otherwise a comma-separated list of ids.

@@ -1,5 +1,5 @@
 #pragma once
-// The .npy files of DESIGN §5 (NumPy format v1.0 written, v1/v2/v3 read). Host only.
+// The .npy files of docs/formats.md (NumPy format v1.0 written, v1/v2/v3 read). Host only.
 //   rays: float32, shape (N, 8), C order: ox oy oz tmin dx dy dz tmax (= struct Ray)
 //   hits: structured [('t','<f4'), ('prim','<u4'), ('u','<f4'), ('v','<f4')], shape (N,)
 // Readers throw raycode::Error with a one-line message naming the file and the problem

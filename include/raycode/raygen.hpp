@@ -1,5 +1,5 @@
 #pragma once
-// Deterministic ray sets (DESIGN §4): primary, ao, diffuse, shadow, dir, inside. Host only.
+// Deterministic ray sets (docs/formats.md): primary, ao, diffuse, shadow, dir, inside. Host only.
 // Randomness comes from raycode's own PCG32 seeded per ray from (seed, ray index), so a set is
 // the same for the same options on every machine and thread count.
 #include <cstdint>

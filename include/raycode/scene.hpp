@@ -37,7 +37,7 @@ Scene make_procedural_scene(const std::string& name, uint32_t size = 0);
 // Throws Error when a vertex is NaN or infinite (naming the first bad triangle).
 void check_scene(const Scene& scene);
 
-// Binary triangle file (raycode's own cache format, see src/scene_cache.cpp).
+// Binary triangle file (raycode's own cache format, docs/formats.md).
 void write_scene_binary(const Scene& scene, const std::filesystem::path& path);
 Scene read_scene_binary(const std::filesystem::path& path);
 

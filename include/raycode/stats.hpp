@@ -1,5 +1,6 @@
 #pragma once
-// Run statistics: the stats JSON of DESIGN §5 and the per-ray counter summaries of §3. Host only.
+// Run statistics: the stats JSON (docs/formats.md) and the per-ray counter summaries
+// (docs/metrics.md). Host only.
 #include <cstdint>
 #include <optional>
 #include <span>

@@ -19,21 +19,45 @@ struct TraceOptions {
   uint64_t seed = 1;      // stack-random's per-ray order
 };
 
-// Traces rays[i] into hits[i]. Invalid rays (NaN/inf, zero direction, tmin > tmax) are misses;
-// callers that must reject them use check_rays. When counters is non-null it receives the
-// per-ray counters (and the counting build of the method runs instead of the plain one).
+// Traces rays[i] into hits[i]. Rays that fail ray_problem (geom/ray.hpp) are misses; callers
+// that must reject them use check_rays. Throws Error for an unknown or unavailable method
+// (check_method). When counters is non-null it receives the per-ray counters (and the
+// counting build of the method runs instead of the plain one).
 void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
            const TraceOptions& options, std::vector<RayCounters>* counters = nullptr);
 
-// The oracle of DESIGN §3 per ray: the number of nodes of the tree whose box the segment
+// The oracle (docs/metrics.md) per ray: the number of nodes of the tree whose box the segment
 // [tmin, t_hit] meets (t_hit = tmax for misses), every ancestor's box being met too.
 std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> rays,
                                     std::span<const Hit> hits, uint32_t threads = 0);
 
-// Host pointers to an accel's arrays, as trace() and the tests hand them to trace_ray.
-TraceViews make_trace_views(const Accel& accel, uint64_t seed = 1);
+// Where an accel's arrays live for the tracer: the host copy itself (trace(), the tests).
+struct HostArrays {
+  template <class Array>
+  auto operator()(const Array& a) const { return a.data(); }
+};
 
-// Throws Error naming the first invalid ray (index and the problem).
+// An accel's arrays as trace_ray sees them. `place(array)` returns the pointer to use for one of
+// the accel's arrays (a NodeArray or std::vector; the host data, or a device copy made by the
+// GPU tracer); the counts and the seed come from the accel and the caller.
+template <class Place = HostArrays>
+TraceViews make_trace_views(const Accel& a, uint64_t seed = 1, Place&& place = {}) {
+  auto count = [](const auto& array) { return static_cast<uint32_t>(array.size()); };
+  TraceViews v;
+  v.bvh32 = {place(a.bvh32), count(a.bvh32)};
+  v.skip_fixed = {place(a.skip_fixed), count(a.skip_fixed)};
+  v.skip_random = {place(a.skip_random), count(a.skip_random)};
+  v.raycode_axis = {place(a.raycode_axis), count(a.raycode_axis)};
+  v.raycode_geo = {place(a.raycode_geo), count(a.raycode_geo)};
+  v.ref_tris = place(a.ref_tris);
+  v.ref_prims = place(a.ref_prims);
+  v.tris = place(a.triangles);
+  v.triangle_count = a.triangle_count;
+  v.seed = seed;
+  return v;
+}
+
+// Throws Error naming the first ray that ray_problem rejects: "ray <index>: <problem>".
 void check_rays(std::span<const Ray> rays);
 
 }  // namespace raycode

@@ -1,14 +1,19 @@
 #include "raycode/accel.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 
 #include "raycode/build/tree_stats.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/layout/raycode_layout.hpp"
+#include "raycode/layout/skip_layout.hpp"
 
 namespace raycode {
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options) {
-  check_scene(scene);
+  // The builder checks the triangles (build/top_down.hpp), so a scene made in code gets the
+  // same error as one loaded from a file.
   Accel a;
   a.builder = builder;
   a.triangle_count = static_cast<uint32_t>(scene.triangles.size());
@@ -22,34 +27,57 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   const auto t1 = std::chrono::steady_clock::now();
   validate(a.tree, a.triangle_count);
   const SahCosts costs = builder == Builder::Sbvh ? options.sbvh.sah.costs : options.sah.costs;
-  // The builder's own figure when it reports one (SBVH), else the SAH builder's estimate.
-  const uint64_t peak = a.tree.peak_bytes ? a.tree.peak_bytes
-                        : builder == Builder::Sah ? sah_peak_bytes(scene.triangles.size())
-                                                  : 0;
   a.stats = compute_tree_stats(a.tree, scene.triangles, costs, options.with_epo);
   a.stats.build_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  a.stats.peak_bytes = peak;
+  a.stats.peak_bytes = a.tree.peak_bytes;
 
   a.ref_tris.reserve(a.tree.refs.size());
   a.ref_prims = a.tree.refs;
   for (uint32_t r : a.tree.refs) a.ref_tris.push_back(scene.triangles[r]);
+  const uint32_t refs = static_cast<uint32_t>(a.ref_tris.size());
   a.bvh32 = make_bvh32(a.tree);
-  validate(a.bvh32, static_cast<uint32_t>(a.ref_tris.size()));
-  make_stackless_layouts(a);
+  validate(a.bvh32, refs);
+  a.skip_fixed = make_skip_layout(a.tree, SkipOrder::Fixed);
+  a.skip_random = make_skip_layout(a.tree, SkipOrder::Random, kSkipRandomSeed);
+  a.raycode_axis = make_raycode_layout(a.tree, MaskPolicy::Axis);
+  a.raycode_geo = make_raycode_layout(a.tree, MaskPolicy::Geo);
+  validate(a.skip_fixed, refs);
+  validate(a.skip_random, refs);
+  validate(a.raycode_axis, refs, MaskPolicy::Axis);
+  validate(a.raycode_geo, refs, MaskPolicy::Geo);
   return a;
 }
 
-uint64_t Accel::layout_nodes(Method m) const {
-  switch (m) {
-    case Method::Brute: return 0;
-    case Method::StackDist:
-    case Method::StackAxis:
-    case Method::StackNaive:
-    case Method::StackRandom: return bvh32.size();
-    default: return stackless_layout_nodes(*this, m);
+namespace {
+
+// The nodes of layout l of a (0 for Layout::None).
+uint64_t layout_size(const Accel& a, Layout l) {
+  switch (l) {
+    case Layout::None: return 0;
+    case Layout::Bvh32: return a.bvh32.size();
+    case Layout::SkipFixed: return a.skip_fixed.size();
+    case Layout::SkipRandom: return a.skip_random.size();
+    case Layout::RaycodeAxis: return a.raycode_axis.size();
+    case Layout::RaycodeGeo: return a.raycode_geo.size();
   }
+  return 0;
+}
+
+}  // namespace
+
+uint64_t Accel::layout_nodes(Method m) const {
+  if (!is_known(m)) throw_unknown_method(m);
+  return layout_size(*this, layout_of(m));
 }
 
 uint64_t Accel::layout_bytes(Method m) const { return layout_nodes(m) * 32u; }
+
+void check_method(const Accel& accel, Method m) {
+  if (!is_known(m)) throw_unknown_method(m);
+  const Layout l = layout_of(m);
+  if (l != Layout::None && !accel.tree.empty() && layout_size(accel, l) == 0)
+    throw Error(fmt::format("method '{}' is unavailable: the accel has no {} layout", method_id(m),
+                            layout_id(l)));
+}
 
 }  // namespace raycode

@@ -10,20 +10,11 @@
 #include <cmath>
 #include <vector>
 
+#include "build/clip.hpp"
 #include "raycode/core/error.hpp"
 
 namespace raycode {
 namespace {
-
-struct V3d {
-  double x, y, z;
-  double operator[](int a) const { return a == 0 ? x : (a == 1 ? y : z); }
-};
-V3d to_d(Vec3f v) { return {v.x, v.y, v.z}; }
-V3d sub(V3d a, V3d b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3d lerp(V3d a, V3d b, double t) { return {a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t, a.z + (b.z - a.z) * t}; }
-V3d cross(V3d a, V3d b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double norm(V3d a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
 
 double box_area(const Box3f& b) {
   if (b.is_empty()) return 0.0;
@@ -32,8 +23,8 @@ double box_area(const Box3f& b) {
 }
 
 double triangle_area(const Triangle& t) {
-  const V3d a = to_d(t.v0);
-  return 0.5 * norm(cross(sub(to_d(t.v1), a), sub(to_d(t.v2), a)));
+  const Vec3d a(t.v0);
+  return 0.5 * length(cross(Vec3d(t.v1) - a, Vec3d(t.v2) - a));
 }
 
 // Closed boxes overlap (touching counts; it contributes zero area anyway).
@@ -42,53 +33,25 @@ bool overlaps(const Box3f& a, const Box3f& b) {
          a.lo.z <= b.hi.z && b.lo.z <= a.hi.z;
 }
 
-double polygon_area(const V3d* p, int n) {
-  V3d s{0, 0, 0};
-  for (int i = 1; i + 1 < n; ++i) {
-    const V3d c = cross(sub(p[i], p[0]), sub(p[i + 1], p[0]));
-    s = {s.x + c.x, s.y + c.y, s.z + c.z};
-  }
-  return 0.5 * norm(s);
+double polygon_area(const Vec3d* p, int n) {
+  Vec3d s{0, 0, 0};
+  for (int i = 1; i + 1 < n; ++i) s = s + cross(p[i] - p[0], p[i + 1] - p[0]);
+  return 0.5 * length(s);
 }
 
 }  // namespace
 
-// Area of the part of triangle t inside box b: Sutherland–Hodgman clipping against the planes
-// of b that cut t's bounds (at most 3 + 6 = 9 vertices), then the polygon's area. Exact (no
-// clipping) when t lies inside b.
+// Area of the part of triangle t inside box b: the triangle clipped to the planes of b that cut
+// its bounds (build/clip.hpp, in double), then the polygon's area. Exact (no clipping) when t
+// lies inside b. A clip cannot overflow the polygon's capacity (at most 9 vertices); if rounding
+// ever made it, the part counts as empty.
 double clipped_triangle_area(const Triangle& t, const Box3f& b) {
   const Box3f tb = t.bounds();
   if (b.contains(tb)) return triangle_area(t);
   if (!overlaps(tb, b)) return 0.0;
-  V3d buf[2][16];
-  int n = 3;
-  V3d* in = buf[0];
-  V3d* out = buf[1];
-  in[0] = to_d(t.v0), in[1] = to_d(t.v1), in[2] = to_d(t.v2);
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = 0; side < 2; ++side) {
-      const double plane = side == 0 ? b.lo[axis] : b.hi[axis];
-      if (side == 0 ? tb.lo[axis] >= b.lo[axis] : tb.hi[axis] <= b.hi[axis]) continue;
-      auto inside = [&](const V3d& p) { return side == 0 ? p[axis] >= plane : p[axis] <= plane; };
-      int m = 0;
-      for (int i = 0; i < n; ++i) {
-        const V3d& p = in[i];
-        const V3d& q = in[(i + 1) % n];
-        const bool pi = inside(p), qi = inside(q);
-        if (pi) out[m++] = p;
-        if (pi != qi) {
-          V3d x = lerp(p, q, (plane - p[axis]) / (q[axis] - p[axis]));
-          if (axis == 0) x.x = plane;
-          else if (axis == 1) x.y = plane;
-          else x.z = plane;
-          out[m++] = x;
-        }
-      }
-      std::swap(in, out);
-      n = m;
-      if (n < 3) return 0.0;
-    }
-  return polygon_area(in, n);
+  ClipPolygon<Vec3d> poly;
+  if (!clip_triangle_to_box(t, tb, b, poly) || poly.n < 3) return 0.0;
+  return polygon_area(poly.v, poly.n);
 }
 
 TreeStats compute_tree_stats(const BinaryTree& tree, std::span<const Triangle> triangles,

@@ -1,4 +1,4 @@
-// NumPy .npy reading and writing for the rays and hits files (DESIGN §5).
+// NumPy .npy reading and writing for the rays and hits files (docs/formats.md).
 // Format: https://numpy.org/doc/stable/reference/generated/numpy.lib.format.html
 #include "raycode/npy.hpp"
 

@@ -3,42 +3,26 @@
 #include "raycode/accel.hpp"
 #include "raycode/core/error.hpp"
 #include "layout/checked_walk.hpp"
+#include "layout/sibling_pairs.hpp"
 
 namespace raycode {
 
 NodeArray<Bvh32Node> make_bvh32(const BinaryTree& tree) {
-  NodeArray<Bvh32Node> out;
-  if (tree.empty()) return out;
-  // Depth-first placement: each inner node's children get two adjacent fresh slots, pairs from
-  // kFirstPairIndex on (slot kPaddingNode stays an unvisited empty node).
-  const bool padded = tree.nodes.size() > 1;
-  out.resize(tree.nodes.size() + (padded ? 1 : 0));
-  if (padded) out[kPaddingNode] = Bvh32Node{Box3f::empty(), 0, 0};
-  struct Item {
-    uint32_t src, dst;
-  };
-  std::vector<Item> todo{{0, 0}};
-  uint32_t next = padded ? kFirstPairIndex : 1;
-  while (!todo.empty()) {
-    const Item it = todo.back();
-    todo.pop_back();
-    const BinaryNode& n = tree.nodes.at(it.src);
-    Bvh32Node& o = out.at(it.dst);
+  NodeArray<Bvh32Node> out(sibling_pair_slots(tree));
+  if (out.size() > 1) out[kPaddingNode] = Bvh32Node{Box3f::empty(), 0, 0};
+  place_sibling_pairs(tree, uint32_t(out.size()), "bvh32",
+                      [&](const BinaryNode& n, uint32_t, uint32_t dst, uint32_t, uint32_t first_child) {
+    Bvh32Node& o = out[dst];
     o.box = n.box;
     if (n.is_leaf()) {
       if (n.ref_count > 0x3FFFFFFFu) throw Error("bvh32: leaf has too many references");
       o.index = n.first_ref;
       o.meta = n.ref_count;
     } else {
-      if (next + 2 > out.size()) throw Error("bvh32: build tree is not a binary tree");
-      o.index = next;
+      o.index = first_child;
       o.meta = uint32_t(n.split_axis < 0 ? 0 : n.split_axis) << 30;
-      todo.push_back({n.child[1], next + 1});
-      todo.push_back({n.child[0], next});
-      next += 2;
     }
-  }
-  if (next != out.size()) throw Error("bvh32: build tree has unreachable nodes");
+  });
   return out;
 }
 

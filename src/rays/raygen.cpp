@@ -1,4 +1,4 @@
-// Ray set generators (DESIGN §4); see raygen.hpp for the conventions.
+// Ray set generators (docs/formats.md, "Ray sets"); see raygen.hpp for the conventions.
 #include "raycode/raygen.hpp"
 
 #include <fmt/format.h>
@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "raycode/core/error.hpp"
+#include "raycode/core/rng.hpp"
 #include "raycode/trace.hpp"
 
 namespace raycode {
@@ -24,37 +25,11 @@ constexpr std::array<std::pair<RayKind, std::string_view>, 6> kKinds = {{
     {RayKind::Inside, "inside"},
 }};
 
-// SplitMix64 (Steele, Lea, Flood 2014): turns (seed, index) into a well-mixed PCG state.
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
+// One PCG32 stream per ray (core/rng.hpp), so sets do not depend on threading: the state and
+// the stream are splitmix64 hashes of (seed, index).
+Pcg32 ray_rng(uint64_t seed, uint64_t index) {
+  return Pcg32(splitmix64(seed ^ splitmix64(index)), splitmix64(index ^ 0xDA3E39CB94B95BDBull));
 }
-
-// PCG32 (O'Neill 2014, pcg32_random_r): one generator per ray, so sets do not depend on
-// threading. Floats from the top 24 bits: uniform in [0, 1).
-class Pcg32 {
- public:
-  Pcg32(uint64_t seed, uint64_t index) {
-    inc_ = (splitmix64(index ^ 0xDA3E39CB94B95BDBull) << 1) | 1u;
-    state_ = 0;
-    next();
-    state_ += splitmix64(seed ^ splitmix64(index));
-    next();
-  }
-  uint32_t next() {
-    const uint64_t old = state_;
-    state_ = old * 6364136223846793005ull + inc_;
-    const uint32_t xorshifted = uint32_t(((old >> 18u) ^ old) >> 27u);
-    const uint32_t rot = uint32_t(old >> 59u);
-    return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
-  }
-  float uniform() { return float(next() >> 8) * (1.f / 16777216.f); }
-
- private:
-  uint64_t state_, inc_;
-};
 
 float max_abs(Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
 
@@ -128,7 +103,7 @@ std::vector<Ray> inside_rays(Vec3f origin, uint32_t count, uint64_t seed) {
   if (!is_finite(origin)) throw Error("rays: --origin must be finite");
   std::vector<Ray> rays(count);
   for (uint32_t i = 0; i < count; ++i) {
-    Pcg32 rng(seed, i);
+    Pcg32 rng = ray_rng(seed, i);
     rays[i] = {origin, 0.f, uniform_sphere(rng), INFINITY};
   }
   return rays;
@@ -193,7 +168,7 @@ std::vector<Ray> primary_rays(const Camera& cam, uint32_t width, uint32_t height
         const size_t i = (size_t(y) * width + x) * spp + s;
         float jx = 0.5f, jy = 0.5f;
         if (spp > 1) {
-          Pcg32 rng(seed, i);
+          Pcg32 rng = ray_rng(seed, i);
           jx = rng.uniform();
           jy = rng.uniform();
         }
@@ -251,7 +226,7 @@ std::vector<Ray> generate_rays(const Scene& scene, const Accel& accel, const Ray
     if (!(nl > 0.f) || !std::isfinite(nl)) continue;  // degenerate triangle (watertight hit on an edge)
     n = n / nl;
     if (dot(n, r.dir) > 0.f) n = -n;  // face the incoming ray
-    Pcg32 rng(o.seed ^ 0xA0A0A0A0ull, i);
+    Pcg32 rng = ray_rng(o.seed ^ 0xA0A0A0A0ull, i);
     const Vec3f d = cosine_hemisphere(n, rng);
     rays.push_back({p, secondary_tmin(p, r.org, d), d, o.kind == RayKind::Ao ? ao : INFINITY});
   }

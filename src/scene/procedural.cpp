@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "raycode/core/error.hpp"
+#include "raycode/core/rng.hpp"
 #include "raycode/scene.hpp"
 
 // The same scene from every build: no fused multiply-add contraction here, whatever -march
@@ -23,29 +24,14 @@ namespace {
 constexpr uint32_t kMaxSize = 50'000'000;  // 1.8 GB of triangles
 constexpr double kPi = std::numbers::pi;
 
-// splitmix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number generators", 2014).
-struct Rng {
-  uint64_t s;
-  explicit Rng(uint64_t seed) : s(seed) {}
-  uint64_t next() {
-    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
+// The splitmix64 stream of core/rng.hpp, with the interval form defined here, after the
+// fp-contract pragma, so that a + (b - a)·u is never fused.
+struct Rng : SplitMix64 {
+  using SplitMix64::SplitMix64;
+  using SplitMix64::uniform;
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
 };
 
-struct V3 {
-  double x, y, z;
-};
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-double dot3(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 cross3(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-Vec3f to_f(V3 a) { return {float(a.x), float(a.y), float(a.z)}; }
 
 int cells(double length, double h) { return std::max(1, int(std::ceil(length / h - 1e-9))); }
 
@@ -56,17 +42,17 @@ struct Mesh {
   uint64_t count = 0;
   std::vector<Triangle> tris;
 
-  void tri(V3 a, V3 b, V3 c) {
+  void tri(Vec3d a, Vec3d b, Vec3d c) {
     ++count;
-    if (!count_only) tris.push_back({to_f(a), to_f(b), to_f(c)});
+    if (!count_only) tris.push_back({to_float(a), to_float(b), to_float(c)});
   }
-  void quad(V3 a, V3 b, V3 c, V3 d) {
+  void quad(Vec3d a, Vec3d b, Vec3d c, Vec3d d) {
     tri(a, b, c);
     tri(a, c, d);
   }
   // The parallelogram o + s·u + t·v, s, t in [0, 1], as nu × nv cells of two triangles.
   // Shared grid lines are computed by one formula, so the grid is watertight.
-  void grid(V3 o, V3 u, V3 v, int nu, int nv) {
+  void grid(Vec3d o, Vec3d u, Vec3d v, int nu, int nv) {
     if (count_only) {
       count += 2ull * uint64_t(nu) * uint64_t(nv);
       return;
@@ -100,7 +86,7 @@ struct Mesh {
     auto p = [&](int ring, int k) {
       const double a = phase + 2.0 * kPi * double(k % n) / n;  // k = n closes the ring exactly
       const double r = rings[ring].first;
-      return V3{cx + r * std::cos(a), rings[ring].second, cz + r * std::sin(a)};
+      return Vec3d{cx + r * std::cos(a), rings[ring].second, cz + r * std::sin(a)};
     };
     for (int j = 0; j + 1 < nr; ++j)
       for (int k = 0; k < n; ++k) quad(p(j, k), p(j, k + 1), p(j + 1, k + 1), p(j + 1, k));
@@ -147,8 +133,8 @@ double detail_for_budget(uint64_t budget, Build build) {
 // A few vases (dense small triangles, like Sponza's ornaments) stand in the courtyard.
 
 struct WallFrame {  // a point (s along the wall, y up, w across it)
-  V3 o, e, n;
-  V3 at(double s, double y, double w) const { return o + e * s + V3{0, y, 0} + n * w; }
+  Vec3d o, e, n;
+  Vec3d at(double s, double y, double w) const { return o + e * s + Vec3d{0, y, 0} + n * w; }
 };
 
 // One bay of an arcade wall: the rectangle s ∈ [sa, sb], y ∈ [ys, yt] minus the half disc of
@@ -209,8 +195,8 @@ void arch_bay(Mesh& m, const WallFrame& f, double sa, double sb, double sc, doub
              f.at(in[i + 1].first, in[i + 1].second, w1), f.at(in[i].first, in[i].second, w1));
     }
   const int up = cells(yt - ys, h);
-  if (cap_a) m.grid(f.at(sa, ys, -0.5 * t), f.n * t, V3{0, yt - ys, 0}, across, up);
-  if (cap_b) m.grid(f.at(sb, ys, -0.5 * t), f.n * t, V3{0, yt - ys, 0}, across, up);
+  if (cap_a) m.grid(f.at(sa, ys, -0.5 * t), f.n * t, Vec3d{0, yt - ys, 0}, across, up);
+  if (cap_b) m.grid(f.at(sb, ys, -0.5 * t), f.n * t, Vec3d{0, yt - ys, 0}, across, up);
 }
 
 void build_atrium(Mesh& m, double d) {
@@ -289,13 +275,13 @@ void build_atrium(Mesh& m, double d) {
     // Upper gallery: a parapet (1 m high, 0.3 thick) between the columns.
     if (si == 1) {
       const double ph = 1.0, pt = 0.15;
-      auto parapet = [&](V3 a, V3 b, V3 n) {  // from a to b along the arcade, n across
-        const V3 along = b - a;
-        const double len = std::sqrt(dot3(along, along));
+      auto parapet = [&](Vec3d a, Vec3d b, Vec3d n) {  // from a to b along the arcade, n across
+        const Vec3d along = b - a;
+        const double len = std::sqrt(dot(along, along));
         const int nu = cells(len, h), nv = cells(ph, h);
         m.grid(a + n * pt, along, {0, ph, 0}, nu, nv);
         m.grid(a - n * pt, along, {0, ph, 0}, nu, nv);
-        m.grid(a + n * pt + V3{0, ph, 0}, along, n * (-2 * pt), nu, 1);
+        m.grid(a + n * pt + Vec3d{0, ph, 0}, along, n * (-2 * pt), nu, 1);
       };
       for (double z : {-cz, cz})
         for (int i = 0; i < long_bays; ++i)
@@ -328,22 +314,22 @@ void build_soup(Mesh& m, uint32_t n) {
   Rng rng(0x5eed0001);
   auto unit = [&] {
     for (;;) {
-      V3 v{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
-      const double l2 = dot3(v, v);
+      Vec3d v{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+      const double l2 = dot(v, v);
       if (l2 > 1e-4 && l2 <= 1) return v * (1 / std::sqrt(l2));
     }
   };
-  auto clamp_box = [](V3 v) {
-    return V3{std::clamp(v.x, -5.0, 5.0), std::clamp(v.y, -5.0, 5.0), std::clamp(v.z, -5.0, 5.0)};
+  auto clamp_box = [](Vec3d v) {
+    return Vec3d{std::clamp(v.x, -5.0, 5.0), std::clamp(v.y, -5.0, 5.0), std::clamp(v.z, -5.0, 5.0)};
   };
   for (uint32_t i = 0; i < n; ++i) {
-    const V3 c{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5)};
+    const Vec3d c{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5)};
     const double s = 0.01 * std::pow(200.0, rng.uniform());
     if (rng.next() % 6 == 0) {
-      const V3 a = unit(), b = unit();
-      V3 w = cross3(a, b);
-      const double wl = std::sqrt(dot3(w, w));
-      w = wl > 1e-6 ? w * (1 / wl) : V3{a.y, -a.x, 0};
+      const Vec3d a = unit(), b = unit();
+      Vec3d w = cross(a, b);
+      const double wl = std::sqrt(dot(w, w));
+      w = wl > 1e-6 ? w * (1 / wl) : Vec3d{a.y, -a.x, 0};
       const double len = s * rng.uniform(1, 5);
       m.tri(clamp_box(c - a * (0.5 * len)), clamp_box(c + a * (0.5 * len)), clamp_box(c + w * (0.01 * len)));
     } else {
@@ -380,9 +366,9 @@ void build_spheres(Mesh& m, uint32_t budget) {
     const int n = 2 * L;
     auto p = [&](int i, int k) {
       const double th = kPi * i / L, ph = 2 * kPi * (k % n) / n;
-      if (i == 0) return V3{b.x, 2 * b.r, b.z};  // exact poles
-      if (i == L) return V3{b.x, 0, b.z};
-      return V3{b.x + b.r * std::sin(th) * std::cos(ph), b.r + b.r * std::cos(th), b.z + b.r * std::sin(th) * std::sin(ph)};
+      if (i == 0) return Vec3d{b.x, 2 * b.r, b.z};  // exact poles
+      if (i == L) return Vec3d{b.x, 0, b.z};
+      return Vec3d{b.x + b.r * std::sin(th) * std::cos(ph), b.r + b.r * std::cos(th), b.z + b.r * std::sin(th) * std::sin(ph)};
     };
     for (int k = 0; k < n; ++k) m.tri(p(0, k), p(1, k), p(1, k + 1));
     for (int i = 1; i + 1 < L; ++i)
@@ -395,7 +381,7 @@ void build_spheres(Mesh& m, uint32_t budget) {
 // A 100 × 100 m heightfield of N × N cells (2N² ≈ SIZE triangles), heights from five
 // octaves of value noise (integer lattice hash, smoothstep blend), about ±12 m.
 double lattice(int64_t x, int64_t z, uint64_t octave) {
-  Rng r(uint64_t(x) * 0x9e3779b97f4a7c15ull ^ uint64_t(z) * 0xc2b2ae3d27d4eb4full ^ octave * 0x165667b19e3779f9ull);
+  Rng r(uint64_t(x) * kSplitMixGamma ^ uint64_t(z) * 0xc2b2ae3d27d4eb4full ^ octave * 0x165667b19e3779f9ull);
   return r.uniform() * 2 - 1;
 }
 double value_noise(double x, double z, uint64_t octave) {
@@ -409,7 +395,7 @@ double value_noise(double x, double z, uint64_t octave) {
 }
 void build_terrain(Mesh& m, uint32_t budget) {
   const int n = std::max(2, int(std::lround(std::sqrt(budget / 2.0))));
-  std::vector<V3> pts(size_t(n + 1) * (n + 1));
+  std::vector<Vec3d> pts(size_t(n + 1) * (n + 1));
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i) {
       const double x = -50 + 100.0 * i / n, z = -50 + 100.0 * j / n;

@@ -1,5 +1,5 @@
 #pragma once
-// Private to the scene layer (src/scene*.cpp, src/procedural.cpp): the pieces load_scene joins.
+// Private to the scene layer (src/scene/): the pieces load_scene joins.
 #include <cstdint>
 #include <filesystem>
 #include <string>

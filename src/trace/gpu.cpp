@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "raycode/core/error.hpp"
@@ -23,23 +25,19 @@ void check(cudaError_t e, const char* what) {
   if (e != cudaSuccess) throw Error(fmt::format("CUDA: {}: {}", what, cudaGetErrorString(e)));
 }
 
-// A device copy of a host array, freed on scope exit.
-template <class T>
-struct DeviceArray {
-  T* ptr = nullptr;
-  size_t n = 0;
-  DeviceArray() = default;
-  explicit DeviceArray(size_t count) : n(count) {
-    if (n) check(cudaMalloc(reinterpret_cast<void**>(&ptr), n * sizeof(T)), "cudaMalloc");
+// A device copy of a host array (bytes), freed on scope exit.
+struct DeviceBuffer {
+  void* ptr = nullptr;
+  explicit DeviceBuffer(size_t bytes, const void* host = nullptr) {
+    if (bytes == 0) return;
+    check(cudaMalloc(&ptr, bytes), "cudaMalloc");
+    if (host) check(cudaMemcpy(ptr, host, bytes, cudaMemcpyHostToDevice), "cudaMemcpy");
   }
-  DeviceArray(const T* host, size_t count) : DeviceArray(count) {
-    if (n) check(cudaMemcpy(ptr, host, n * sizeof(T), cudaMemcpyHostToDevice), "cudaMemcpy");
-  }
-  ~DeviceArray() {
+  ~DeviceBuffer() {
     if (ptr) cudaFree(ptr);
   }
-  DeviceArray(const DeviceArray&) = delete;
-  DeviceArray& operator=(const DeviceArray&) = delete;
+  DeviceBuffer(const DeviceBuffer&) = delete;
+  DeviceBuffer& operator=(const DeviceBuffer&) = delete;
 };
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -68,35 +66,23 @@ std::string gpu_name() {
 
 GpuTiming gpu_trace(const Accel& a, std::span<const Ray> rays, std::span<Hit> hits,
                     const TraceOptions& options, int repeat) {
+  check_method(a, options.method);
   std::string why;
   if (!gpu_available(&why)) throw Error(why);
   if (hits.size() != rays.size()) throw Error("gpu_trace: hits and rays differ in length");
   if (rays.size() > 0xFFFFFFFFu) throw Error("gpu_trace: more than 2^32 rays");
   GpuTiming timing;
   auto t0 = std::chrono::steady_clock::now();
-  DeviceArray<Bvh32Node> bvh32(a.bvh32.data(), a.bvh32.size());
-  DeviceArray<SkipNode> skip_fixed(a.skip_fixed.data(), a.skip_fixed.size());
-  DeviceArray<SkipNode> skip_random(a.skip_random.data(), a.skip_random.size());
-  DeviceArray<RayCodeNode> rc_axis(a.raycode_axis.data(), a.raycode_axis.size());
-  DeviceArray<RayCodeNode> rc_geo(a.raycode_geo.data(), a.raycode_geo.size());
-  DeviceArray<Triangle> ref_tris(a.ref_tris.data(), a.ref_tris.size());
-  DeviceArray<uint32_t> ref_prims(a.ref_prims.data(), a.ref_prims.size());
-  DeviceArray<Triangle> tris(a.triangles.data(), a.triangles.size());
-  DeviceArray<Ray> d_rays(rays.data(), rays.size());
-  DeviceArray<Hit> d_hits(hits.size());
+  // Every array of the accel goes to the device; the views point at the copies.
+  std::vector<std::unique_ptr<DeviceBuffer>> arrays;
+  const TraceViews v = make_trace_views(a, options.seed, [&](const auto& host) {
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(host[0])>>;
+    arrays.push_back(std::make_unique<DeviceBuffer>(host.size() * sizeof(T), host.data()));
+    return static_cast<const T*>(arrays.back()->ptr);
+  });
+  const DeviceBuffer d_rays(rays.size_bytes(), rays.data());
+  const DeviceBuffer d_hits(hits.size_bytes());
   timing.upload_ms = ms_since(t0);
-
-  TraceViews v;
-  v.bvh32 = {bvh32.ptr, uint32_t(bvh32.n)};
-  v.skip_fixed = {skip_fixed.ptr, uint32_t(skip_fixed.n)};
-  v.skip_random = {skip_random.ptr, uint32_t(skip_random.n)};
-  v.raycode_axis = {rc_axis.ptr, uint32_t(rc_axis.n)};
-  v.raycode_geo = {rc_geo.ptr, uint32_t(rc_geo.n)};
-  v.ref_tris = ref_tris.ptr;
-  v.ref_prims = ref_prims.ptr;
-  v.tris = tris.ptr;
-  v.triangle_count = a.triangle_count;
-  v.seed = options.seed;
 
   cudaEvent_t start, stop;
   check(cudaEventCreate(&start), "cudaEventCreate");
@@ -104,9 +90,11 @@ GpuTiming gpu_trace(const Accel& a, std::span<const Ray> rays, std::span<Hit> hi
   timing.kernel_ms = 1e30;
   for (int r = 0; r < std::max(1, repeat); ++r) {
     check(cudaEventRecord(start), "cudaEventRecord");
-    if (!rays.empty())
-      launch_trace(options.method, options.mode == HitMode::Any, v, d_rays.ptr, d_hits.ptr,
-                   uint32_t(rays.size()), nullptr);
+    if (!rays.empty() &&
+        !launch_trace(options.method, options.mode == HitMode::Any, v,
+                      static_cast<const Ray*>(d_rays.ptr), static_cast<Hit*>(d_hits.ptr),
+                      uint32_t(rays.size()), nullptr))
+      throw_unknown_method(options.method);
     check(cudaGetLastError(), "kernel launch");
     check(cudaEventRecord(stop), "cudaEventRecord");
     check(cudaEventSynchronize(stop), "kernel");
@@ -131,7 +119,9 @@ bool gpu_available(std::string* why) {
   return false;
 }
 std::string gpu_name() { return "raycode was built without CUDA"; }
-GpuTiming gpu_trace(const Accel&, std::span<const Ray>, std::span<Hit>, const TraceOptions&, int) {
+GpuTiming gpu_trace(const Accel& a, std::span<const Ray>, std::span<Hit>, const TraceOptions& options,
+                    int) {
+  check_method(a, options.method);
   throw Error("raycode was built without CUDA (no nvcc at configure time)");
 }
 

@@ -10,17 +10,10 @@
 namespace raycode {
 namespace {
 
-constexpr std::array<std::pair<Method, std::string_view>, 10> kMethods = {{
-    {Method::Brute, "brute"},
-    {Method::StackDist, "stack-dist"},
-    {Method::StackAxis, "stack-axis"},
-    {Method::StackNaive, "stack-naive"},
-    {Method::StackRandom, "stack-random"},
-    {Method::SkipFixed, "skip-fixed"},
-    {Method::SkipRandom, "skip-random"},
-    {Method::RaycodeAxis, "raycode-axis"},
-    {Method::RaycodeGeo, "raycode-geo"},
-    {Method::Hapala, "hapala"},
+constexpr std::array<std::pair<Method, std::string_view>, kMethodCount> kMethods = {{
+#define RAYCODE_METHOD_ROW(name, id, layout) {Method::name, id},
+    RAYCODE_METHODS(RAYCODE_METHOD_ROW)
+#undef RAYCODE_METHOD_ROW
 }};
 
 std::string joined_ids() {
@@ -41,6 +34,22 @@ Method parse_method(std::string_view id) {
   for (const auto& [m, mid] : kMethods)
     if (mid == id) return m;
   throw Error(fmt::format("unknown method '{}' (valid: {}, all)", id, joined_ids()));
+}
+
+void throw_unknown_method(Method m) {
+  throw Error(fmt::format("unknown method {} (valid: 0..{})", static_cast<int>(m), kMethodCount - 1));
+}
+
+std::string_view layout_id(Layout l) {
+  switch (l) {
+    case Layout::None: return "none";
+    case Layout::Bvh32: return "bvh32";
+    case Layout::SkipFixed: return "skip-fixed";
+    case Layout::SkipRandom: return "skip-random";
+    case Layout::RaycodeAxis: return "raycode-axis";
+    case Layout::RaycodeGeo: return "raycode-geo";
+  }
+  return "?";
 }
 
 std::vector<Method> all_methods() {

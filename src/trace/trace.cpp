@@ -5,8 +5,6 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <cmath>
-
 #include "raycode/core/error.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/traverse/trace_ray.hpp"
@@ -14,7 +12,6 @@
 
 namespace raycode {
 namespace {
-
 
 // Runs body(begin, end) over [0, n) on `threads` threads (0 = all); one thread runs inline.
 template <class Body>
@@ -58,44 +55,18 @@ void trace_method(const TraceViews& v, std::span<const Ray> rays, std::span<Hit>
 template <class HitKind>
 void trace_mode(Method m, const TraceViews& v, std::span<const Ray> rays, std::span<Hit> hits,
                 uint32_t threads, std::vector<RayCounters>* counters) {
-  switch (m) {
-#define RAYCODE_CASE(M) \
-  case M: return trace_method<M, HitKind>(v, rays, hits, threads, counters);
-    RAYCODE_CASE(Method::Brute)
-    RAYCODE_CASE(Method::StackDist)
-    RAYCODE_CASE(Method::StackAxis)
-    RAYCODE_CASE(Method::StackNaive)
-    RAYCODE_CASE(Method::StackRandom)
-    RAYCODE_CASE(Method::SkipFixed)
-    RAYCODE_CASE(Method::SkipRandom)
-    RAYCODE_CASE(Method::RaycodeAxis)
-    RAYCODE_CASE(Method::RaycodeGeo)
-    RAYCODE_CASE(Method::Hapala)
-#undef RAYCODE_CASE
-  }
-  throw Error("trace: unknown method");
+  const bool known = dispatch_method(m, [&](auto method) {
+    trace_method<decltype(method)::value, HitKind>(v, rays, hits, threads, counters);
+  });
+  if (!known) throw_unknown_method(m);
 }
 
 }  // namespace
 
-TraceViews make_trace_views(const Accel& a, uint64_t seed) {
-  TraceViews v;
-  v.bvh32 = a.bvh32_view();
-  v.skip_fixed = Accel::view(a.skip_fixed);
-  v.skip_random = Accel::view(a.skip_random);
-  v.raycode_axis = Accel::view(a.raycode_axis);
-  v.raycode_geo = Accel::view(a.raycode_geo);
-  v.ref_tris = a.ref_tris.data();
-  v.ref_prims = a.ref_prims.data();
-  v.tris = a.triangles.data();
-  v.triangle_count = a.triangle_count;
-  v.seed = seed;
-  return v;
-}
-
 void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
            const TraceOptions& options, std::vector<RayCounters>* counters) {
   if (hits.size() != rays.size()) throw Error("trace: hits and rays differ in length");
+  check_method(accel, options.method);
   const TraceViews v = make_trace_views(accel, options.seed);
   if (options.mode == HitMode::Closest)
     trace_mode<ClosestHit>(options.method, v, rays, hits, options.threads, counters);
@@ -110,7 +81,7 @@ std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> ray
   const Bvh32View bvh = accel.bvh32_view();
   parallel_over(rays.size(), threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
-      if (!is_valid(rays[i])) continue;
+      if (ray_problem(rays[i])) continue;
       const float t_hit = hits[i].is_hit() ? hits[i].t : rays[i].tmax;
       out[i] = oracle_count(bvh, make_box_ray(rays[i]), rays[i].tmin, t_hit);
     }
@@ -119,17 +90,8 @@ std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> ray
 }
 
 void check_rays(std::span<const Ray> rays) {
-  for (size_t i = 0; i < rays.size(); ++i) {
-    const Ray& r = rays[i];
-    const char* why = nullptr;
-    if (!is_finite(r.org)) why = "origin is NaN or infinite";
-    else if (!is_finite(r.dir)) why = "direction is NaN or infinite";
-    else if (r.dir.x == 0.f && r.dir.y == 0.f && r.dir.z == 0.f) why = "direction is zero";
-    else if (std::isnan(r.tmin) || std::isnan(r.tmax)) why = "tmin or tmax is NaN";
-    else if (r.tmin < 0.f) why = "tmin is negative";
-    else if (r.tmin > r.tmax) why = "tmin > tmax";
-    if (why) throw Error(fmt::format("ray {}: {}", i, why));
-  }
+  for (size_t i = 0; i < rays.size(); ++i)
+    if (const char* why = ray_problem(rays[i])) throw Error(fmt::format("ray {}: {}", i, why));
 }
 
 }  // namespace raycode

@@ -1,4 +1,7 @@
-"""The CLI's .npy files as numpy sees them (DESIGN §5). RAYCODE_BIN names the raycode binary."""
+"""The CLI's .npy files as numpy sees them (docs/formats.md).
+
+RAYCODE_BIN names the raycode binary.
+"""
 import io
 import os
 import subprocess

@@ -17,8 +17,8 @@ struct SahCosts {
 // parallel with oneTBB. Centroid binning; a node becomes a leaf when the SAH says so and it has
 // at most max_leaf_refs references, or when it cannot be split.
 // bins (2..256) is the bin count of big nodes; nodes of n references use min(bins, 4 + n/20).
-// Default 32: on Sponza 16 → 32 bins lowers SAH 68.52 → 68.26 and EPO 8.18 → 8.10, on
-// Conference SAH 37.70 → 36.95 and EPO 7.62 → 7.10, for ~5% more build time.
+// Throws Error on bad configuration (bins outside [2, 256], non-finite or negative costs) and
+// on non-finite vertices. BinaryTree::peak_bytes is the builder's peak working memory.
 struct SahConfig {
   uint32_t bins = 32;
   uint32_t min_leaf_refs = 1;   // never split a node with this many references or fewer
@@ -27,9 +27,5 @@ struct SahConfig {
   uint32_t threads = 0;         // 0 = all cores
 };
 BinaryTree build_sah(std::span<const Triangle> triangles, const SahConfig& config = {});
-
-// Upper estimate of build_sah's peak memory in bytes for that many triangles (working arrays
-// plus the returned tree), for TreeStats::peak_bytes.
-uint64_t sah_peak_bytes(size_t triangle_count);
 
 }  // namespace raycode

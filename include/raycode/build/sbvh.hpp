@@ -7,7 +7,7 @@
 namespace raycode {
 
 // Spatial-split BVH (Stich, Friedrich, Dietrich, "Spatial Splits in Bounding Volume
-// Hierarchies", HPG 2009). Implemented in src/sbvh.cpp.
+// Hierarchies", HPG 2009), on the top-down driver shared with build_sah and build_median.
 //
 // Each node tries the binned SAH object split (centroid bins: sah.bins, fewer in small nodes,
 // min(sah.bins, 4 + N/8)) and, when the children of the best object split overlap by more than
@@ -26,15 +26,15 @@ namespace raycode {
 // BinaryTree::ref_boxes holds the chopped box of each reference; peak_bytes the builder's peak
 // working memory.
 struct SbvhConfig {
-  // Object-split binning, leaf sizes, costs, threads. The defaults (32 bins, leaves up to 16
-  // references) are the ones that meet the Sponza / Conference SAH targets of issue 4.
+  // Object-split binning, leaf sizes, costs, threads. Leaves of up to 16 references: with
+  // spatial splits the SAH favours larger leaves than plain SAH does.
   SahConfig sah{.bins = 32, .min_leaf_refs = 1, .max_leaf_refs = 16, .costs = {}, .threads = 0};
   uint32_t spatial_bins = 32;
   float alpha = 1e-5f;     // try spatial splits when overlap area > alpha · A(root)
   float ref_budget = 2.f;  // at most ref_budget × triangles references in all (>= 1)
 };
-// Throws Error on bad configuration (bins outside [2, 256], ref_budget < 1, negative alpha) or
-// non-finite vertices.
+// Throws Error on bad configuration (bins outside [2, 256], non-finite or negative costs,
+// ref_budget < 1, negative alpha) or non-finite vertices.
 BinaryTree build_sbvh(std::span<const Triangle> triangles, const SbvhConfig& config = {});
 
 }  // namespace raycode

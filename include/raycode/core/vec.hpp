@@ -47,3 +47,30 @@ RAYCODE_HD constexpr bool is_finite(Vec3f a) { return is_finite(a.x) && is_finit
 RAYCODE_HD constexpr int max_dim(Vec3f a) { return (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2); }
 
 }  // namespace raycode
+
+namespace raycode {
+
+// Three doubles: for host-side geometry that needs the extra precision (procedural scenes,
+// clipped areas in the tree statistics). Same operations as Vec3f.
+struct Vec3d {
+  double x = 0.0, y = 0.0, z = 0.0;
+
+  RAYCODE_HD constexpr Vec3d() = default;
+  RAYCODE_HD constexpr Vec3d(double xx, double yy, double zz) : x(xx), y(yy), z(zz) {}
+  RAYCODE_HD constexpr explicit Vec3d(Vec3f v) : x(v.x), y(v.y), z(v.z) {}
+
+  RAYCODE_HD constexpr double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+  RAYCODE_HD double& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
+};
+
+RAYCODE_HD constexpr Vec3d operator+(Vec3d a, Vec3d b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+RAYCODE_HD constexpr Vec3d operator-(Vec3d a, Vec3d b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+RAYCODE_HD constexpr Vec3d operator*(Vec3d a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+RAYCODE_HD constexpr double dot(Vec3d a, Vec3d b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+RAYCODE_HD constexpr Vec3d cross(Vec3d a, Vec3d b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+RAYCODE_HD inline double length(Vec3d a) { return sqrt(dot(a, a)); }
+RAYCODE_HD constexpr Vec3f to_float(Vec3d a) { return {float(a.x), float(a.y), float(a.z)}; }
+
+}  // namespace raycode

@@ -5,7 +5,7 @@
 
 namespace raycode {
 
-// One ray exactly as a row of the rays .npy file (DESIGN §5): ox oy oz tmin dx dy dz tmax.
+// One ray exactly as a row of the rays .npy file (docs/formats.md): ox oy oz tmin dx dy dz tmax.
 // The direction need not be unit length; t is measured in units of |dir|.
 struct Ray {
   Vec3f org;
@@ -27,17 +27,24 @@ struct Hit {
 };
 static_assert(sizeof(Hit) == 16);
 
-// The ray code of DESIGN §2: c = 4·[d.z<0] + 2·[d.y<0] + [d.x<0], where a zero component
-// counts by its sign bit (−0 is negative), so signbit and never a comparison.
+// The ray code (docs/raycode-method.md): c = 4·[d.z<0] + 2·[d.y<0] + [d.x<0], where a zero
+// component counts by its sign bit (−0 is negative), so signbit and never a comparison.
 RAYCODE_HD inline uint32_t ray_code(Vec3f d) {
   return (sign_bit(d.z) ? 4u : 0u) | (sign_bit(d.y) ? 2u : 0u) | (sign_bit(d.x) ? 1u : 0u);
 }
 
-// A ray that traversal can use: finite origin, finite non-zero direction, tmin <= tmax,
-// neither NaN. Anything else is reported as a miss by the tracers (and rejected by the CLI).
-RAYCODE_HD inline bool is_valid(const Ray& r) {
-  return is_finite(r.org) && is_finite(r.dir) && (r.dir.x != 0.f || r.dir.y != 0.f || r.dir.z != 0.f) &&
-         !is_nan(r.tmin) && !is_nan(r.tmax) && r.tmin <= r.tmax && r.tmin >= 0.f;
+// The one rule for a ray that traversal can use: finite origin, finite non-zero direction,
+// tmin and tmax not NaN, 0 <= tmin <= tmax (tmax may be +inf; tmin = -0 passes). Returns what
+// is wrong with r, or nullptr for a usable ray. The tracers (trace_ray, the oracle) report a
+// miss for any other ray; check_rays rejects it with this message.
+RAYCODE_HD inline const char* ray_problem(const Ray& r) {
+  if (!is_finite(r.org)) return "origin is NaN or infinite";
+  if (!is_finite(r.dir)) return "direction is NaN or infinite";
+  if (r.dir.x == 0.f && r.dir.y == 0.f && r.dir.z == 0.f) return "direction is zero";
+  if (is_nan(r.tmin) || is_nan(r.tmax)) return "tmin or tmax is NaN";
+  if (r.tmin < 0.f) return "tmin is negative";
+  if (r.tmin > r.tmax) return "tmin > tmax";
+  return nullptr;
 }
 
 }  // namespace raycode

@@ -1,5 +1,5 @@
 #pragma once
-// The ray-code layout (seed notes §1.4–1.5) made from a build tree, its two mask policies, and
+// The ray-code layout (docs/layouts.md) made from a build tree, its two mask policies, and
 // its check. Host only; the node itself is layout/raycode_node.hpp.
 #include <cstdint>
 #include <vector>
@@ -13,7 +13,7 @@
 namespace raycode {
 
 enum class MaskPolicy {
-  // The seed's tables: 0xAA / 0xCC / 0xF0 from the split axis (raycode-axis, hapala).
+  // The axis tables: 0xAA / 0xCC / 0xF0 from the split axis (raycode-axis, hapala).
   Axis,
   // Bit c set when dot(centroid(child 1) − centroid(child 0), d_c) < 0, d_c the diagonal of
   // octant c, centroid the box centre (raycode-geo). Needs no split axis, so it works for any
@@ -35,17 +35,16 @@ inline uint32_t raycode_geo_mask(const Box3f& first, const Box3f& second) {
   return mask;
 }
 
+// The tree_node entry of the padding node.
 inline constexpr uint32_t kNoTreeNode = 0xFFFFFFFFu;
 
-struct RayCodeLayout {
-  NodeArray<RayCodeNode> nodes;    // nodes[0] is the root; siblings adjacent, child 0 first
-  std::vector<uint32_t> tree_node;   // tree_node[k]: the BinaryTree node that nodes[k] came from
-                                     // (kNoTreeNode for the padding node)
-};
-
-// Throws Error on a malformed tree or when a limit of the node is exceeded (see
+// The nodes, nodes[0] the root, siblings adjacent with child 0 first (the placement of
+// make_bvh32). When tree_node is non-null it receives, for each node k, the BinaryTree node
+// that node k came from (kNoTreeNode for the padding node; for tests and tools, the tracer
+// needs no map). Throws Error on a malformed tree or when a limit of the node is exceeded (see
 // check_raycode_limits).
-RayCodeLayout make_raycode_layout(const BinaryTree& tree, MaskPolicy policy);
+NodeArray<RayCodeNode> make_raycode_layout(const BinaryTree& tree, MaskPolicy policy,
+                                           std::vector<uint32_t>* tree_node = nullptr);
 
 // The limits of the 32-byte node, checked before conversion with a one-line Error: at most
 // kRayCodeMaxNodes nodes (24-bit parent index), at most kRayCodeMaxRefs references (31-bit

@@ -6,9 +6,10 @@
 
 namespace raycode {
 
-// The ray-code node (seed notes §1.4–1.5): 32 bytes, the size of the standard node, no side
-// arrays. Siblings are adjacent; every node knows its parent; inner nodes carry the 8-bit swap
-// mask (bit c set = visit the second child first for rays of octant c).
+// The ray-code node (docs/layouts.md, docs/raycode-method.md): 32 bytes, the size of the
+// standard node, no side arrays. Siblings are adjacent; every node knows its parent; inner
+// nodes carry the 8-bit swap mask (bit c set = visit the second child first for rays of
+// octant c).
 //   offset  0: float lo[3]     box minimum
 //   offset 12: float hi[3]     box maximum
 //   offset 24: uint32 index    bit 31: 1 = leaf
@@ -27,7 +28,7 @@ struct RayCodeNode {
   RAYCODE_HD constexpr uint32_t mask() const { return link >> 24; }   // inner nodes
   RAYCODE_HD constexpr uint32_t count() const { return link >> 24; }  // leaves
   // Index of the child visited first by rays of octant `code`: child(k) + ((mask(k) >> c) & 1)
-  // (seed §1.5: the swap bit added to the child index, no branch). Inner nodes only.
+  // (the swap bit added to the child index, no branch). Inner nodes only.
   RAYCODE_HD constexpr uint32_t first_child(uint32_t code) const {
     return first() + ((link >> (24 + code)) & 1u);
   }
@@ -38,7 +39,7 @@ inline constexpr uint32_t kRayCodeNoParent = 0x00FFFFFFu;
 inline constexpr uint32_t kRayCodeMaxNodes = 0x00FFFFFFu;  // parent field must fit in 24 bits
 inline constexpr uint32_t kRayCodeMaxRefs = 0x80000000u;   // first ref must fit in 31 bits
 
-// The seed's per-node table for a node split along `axis` (§1.5): bit c is set when the
+// The per-node table for a node split along `axis`: bit c is set when the
 // direction component along the split axis is negative in octant c, i.e. bit c = (c >> axis) & 1:
 // X → 10101010 = 0xAA, Y → 11001100 = 0xCC, Z → 11110000 = 0xF0.
 RAYCODE_HD constexpr uint32_t raycode_axis_mask(uint32_t axis) {

@@ -21,14 +21,12 @@ enum class SkipOrder {
 // The seed of skip-random in every Accel (fixed, so that runs are reproducible).
 inline constexpr uint64_t kSkipRandomSeed = 0x5EED;
 
-struct SkipLayout {
-  NodeArray<SkipNode> nodes;       // depth-first; nodes[0] is the root
-  std::vector<uint32_t> tree_node;   // tree_node[k]: the BinaryTree node that nodes[k] came from
-};
-
-// Throws Error on a malformed tree or a leaf over kMaxLeafRefs references.
-SkipLayout make_skip_layout(const BinaryTree& tree, SkipOrder order,
-                            uint64_t seed = kSkipRandomSeed);
+// The nodes in depth-first order, nodes[0] the root. When tree_node is non-null it receives,
+// for each node k, the BinaryTree node that node k came from (for tests and tools; the
+// tracer needs no map). Throws Error on a malformed tree or a leaf over kMaxLeafRefs references.
+NodeArray<SkipNode> make_skip_layout(const BinaryTree& tree, SkipOrder order,
+                                     uint64_t seed = kSkipRandomSeed,
+                                     std::vector<uint32_t>* tree_node = nullptr);
 
 // Checks a skip layout: depth-first structure (the first child of an inner node is the next
 // node, the second follows the first's subtree, the skip index is the end of the subtree, the

@@ -1,5 +1,5 @@
 #pragma once
-// The oracle of DESIGN §3: the nodes whose box the segment [tmin, t_hit] meets, together with
+// The oracle (docs/metrics.md): the nodes whose box the segment [tmin, t_hit] meets, together with
 // all their ancestors (a node counts only if its parent's box is met too). Any correct
 // closest-hit traversal must test at least these boxes.
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
-// "raycode-axis" and "raycode-geo": the seed's traversal without skip pointers (seed notes
-// §1.4–1.5). One ray code c per ray; at node k the first child for octant c is
+// "raycode-axis" and "raycode-geo": stackless traversal without skip pointers
+// (docs/raycode-method.md). One ray code c per ray; at node k the first child for octant c is
 // child(k) + ((mask(k) >> c) & 1). The next node after k is
 //   N(k,d) = L(k,d)  when k is inner and its box is hit,
 //   N(k,d) = S(k,d)  after a leaf, a missed box, or a box beyond the closest hit so far;

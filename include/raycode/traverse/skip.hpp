@@ -2,7 +2,7 @@
 // "skip-fixed" and "skip-random": the threaded traversal of Thrane & Simonsen (2005). The
 // layout is depth-first, so the walk is a single forward scan: a hit box leads to the next
 // node, a missed inner box to its skip index. The child order is baked into the layout (fixed
-// or shuffled at build time), the same for every ray direction: the seed's §1 problem.
+// or shuffled at build time), the same for every ray direction (docs/raycode-method.md).
 #include <cstdint>
 
 #include "raycode/geom/slab.hpp"

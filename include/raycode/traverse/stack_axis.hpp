@@ -17,10 +17,4 @@ struct AxisOrder {
   }
 };
 
-template <class HitKind, class CountKind, class LeafFn>
-RAYCODE_HD void traverse_stack_axis(const Bvh32View bvh, const BoxRay& ray, float tmin,
-                                    float& tmax, LeafFn&& leaf, Counters<CountKind>& ctr) {
-  traverse_stack_own_box<HitKind>(bvh, ray, tmin, tmax, leaf, ctr, AxisOrder{});
-}
-
 }  // namespace raycode

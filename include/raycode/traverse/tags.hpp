@@ -12,7 +12,7 @@ struct AnyHit {};      // stop at the first hit found in [tmin, tmax]
 struct Counting {};    // count node visits, box tests, triangle tests, parent steps
 struct Plain {};       // the timed path: no counters at all
 
-// Per-ray counters (DESIGN §3). node_visits counts node records fetched, including the
+// Per-ray counters (docs/metrics.md). node_visits counts node records fetched, including the
 // fetches made while climbing back to a parent; parent_steps counts those climbs.
 struct RayCounters {
   uint32_t node_visits = 0, box_tests = 0, tri_tests = 0, parent_steps = 0;

@@ -1,6 +1,7 @@
 #pragma once
-// One ray through one method: the body shared unchanged by the CPU batch tracer (src/trace.cpp)
-// and the CUDA kernels (cuda/). Each method's traversal is its own header under traverse/.
+// One ray through one method: the body shared unchanged by the CPU batch tracer
+// (src/trace/trace.cpp) and the CUDA kernels (cuda/), instantiated per method by
+// dispatch_method (method_id.hpp). Each method's traversal is its own header under traverse/.
 #include <cstdint>
 
 #include "raycode/geom/ray.hpp"
@@ -37,7 +38,7 @@ template <Method M, class HitKind, class CountKind>
 RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t ray_index, Hit& hit,
                                  Counters<CountKind>& ctr) {
   hit = Hit{};
-  if (!is_valid(ray)) return;  // NaN/inf, zero direction, tmin > tmax: a miss
+  if (ray_problem(ray)) return;  // an unusable ray is a miss (geom/ray.hpp)
   float tmax = ray.tmax;
   const bool by_ref = M != Method::Brute;
   TriangleLeaf<HitKind, CountKind> leaf{by_ref ? v.ref_tris : v.tris, by_ref ? v.ref_prims : nullptr,
@@ -48,12 +49,12 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
   } else if constexpr (M == Method::StackDist) {
     traverse_stack_dist<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::StackAxis) {
-    traverse_stack_axis<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
+    traverse_stack_own_box<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, AxisOrder{});
   } else if constexpr (M == Method::StackNaive) {
-    traverse_stack_naive<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, FixedOrder{});
+    traverse_stack_own_box<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, FixedOrder{});
   } else if constexpr (M == Method::StackRandom) {
-    traverse_stack_naive<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr,
-                                  RandomOrder(v.seed, ray_index));
+    traverse_stack_own_box<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr,
+                                    RandomOrder(v.seed, ray_index));
   } else if constexpr (M == Method::SkipFixed) {
     traverse_skip<HitKind>(v.skip_fixed, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::SkipRandom) {
@@ -64,6 +65,8 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     traverse_raycode<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::Hapala) {
     traverse_hapala<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
+  } else {
+    static_assert(sizeof(MethodTag<M>) == 0, "a row of RAYCODE_METHODS has no traversal here");
   }
 }
 

@@ -1,0 +1,111 @@
+// The ray-code layout converted from the binary build tree (the sibling-pair placement of the
+// standard layout, plus parent indices and swap masks), and its checks.
+#include "raycode/layout/raycode_layout.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "raycode/core/error.hpp"
+#include "layout/checked_walk.hpp"
+#include "layout/sibling_pairs.hpp"
+
+namespace raycode {
+
+void check_raycode_limits(uint64_t node_count, uint64_t ref_count, uint32_t max_leaf_refs) {
+  if (node_count > kRayCodeMaxNodes)
+    throw Error(fmt::format("ray-code layout: {} nodes exceed the limit of {} (24-bit parent index)",
+                            node_count, kRayCodeMaxNodes));
+  if (ref_count > kRayCodeMaxRefs)
+    throw Error(fmt::format("ray-code layout: {} references exceed the limit of {} (31-bit index)",
+                            ref_count, kRayCodeMaxRefs));
+  if (max_leaf_refs > kMaxLeafRefs)
+    throw Error(fmt::format("ray-code layout: a leaf has {} references (limit {}, 8-bit count)",
+                            max_leaf_refs, kMaxLeafRefs));
+}
+
+NodeArray<RayCodeNode> make_raycode_layout(const BinaryTree& tree, MaskPolicy policy,
+                                           std::vector<uint32_t>* tree_node) {
+  NodeArray<RayCodeNode> out;
+  if (tree_node) tree_node->clear();
+  if (tree.empty()) return out;
+  uint32_t max_leaf = 0;
+  for (const BinaryNode& n : tree.nodes) max_leaf = std::max(max_leaf, n.ref_count);
+  check_raycode_limits(tree.nodes.size(), tree.refs.size(), max_leaf);
+  out.resize(sibling_pair_slots(tree));
+  if (tree_node) tree_node->assign(out.size(), kNoTreeNode);
+  // The padding slot is an unvisited empty leaf.
+  if (out.size() > 1) out[kPaddingNode] = RayCodeNode{Box3f::empty(), 0x80000000u, kRayCodeNoParent};
+  place_sibling_pairs(tree, uint32_t(out.size()), "ray-code layout",
+                      [&](const BinaryNode& n, uint32_t src, uint32_t dst, uint32_t parent_dst,
+                          uint32_t first_child) {
+    const uint32_t parent = parent_dst == kNoParentSlot ? kRayCodeNoParent : parent_dst;
+    RayCodeNode& o = out[dst];
+    if (tree_node) (*tree_node)[dst] = src;
+    o.box = n.box;
+    if (n.is_leaf()) {
+      o.index = 0x80000000u | n.first_ref;
+      o.link = (n.ref_count << 24) | parent;
+      return;
+    }
+    uint32_t mask = 0;
+    if (policy == MaskPolicy::Axis) {
+      if (n.split_axis < 0 || n.split_axis > 2)
+        throw Error(fmt::format("ray-code layout: inner node {} has no split axis (use geo)", src));
+      mask = raycode_axis_mask(uint32_t(n.split_axis));
+    } else {
+      mask = raycode_geo_mask(tree_node_at(tree, n.child[0], "ray-code layout").box,
+                              tree_node_at(tree, n.child[1], "ray-code layout").box);
+    }
+    o.index = first_child;
+    o.link = (mask << 24) | parent;
+  });
+  return out;
+}
+
+void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count) {
+  if (nodes.empty()) return;
+  if (nodes.size() > kRayCodeMaxNodes)
+    throw Error(fmt::format("ray-code layout: {} nodes exceed the limit of {}", nodes.size(),
+                            kRayCodeMaxNodes));
+  if (nodes[0].parent() != kRayCodeNoParent)
+    throw Error(fmt::format("ray-code layout: root has parent {}", nodes[0].parent()));
+  checked_walk(nodes.size(), "ray-code layout", padding_node_of(nodes.size()),
+               [&](uint32_t k, auto&& push) {
+    const RayCodeNode& n = nodes[k];
+    if (n.is_leaf()) {
+      if (n.count() == 0) throw Error(fmt::format("ray-code layout: leaf {} has no references", k));
+      if (uint64_t(n.first()) + n.count() > ref_count)
+        throw Error(fmt::format("ray-code layout: leaf {} references past the end", k));
+      return;
+    }
+    const uint32_t c = n.first();
+    if (c <= k || uint64_t(c) + 1 >= nodes.size())
+      throw Error(fmt::format("ray-code layout: node {} has child index {} out of range", k, c));
+    for (uint32_t ch = c; ch < c + 2; ++ch) {
+      if (nodes[ch].parent() != k)
+        throw Error(fmt::format("ray-code layout: node {} names parent {}, its parent is {}", ch,
+                                nodes[ch].parent(), k));
+      if (!n.box.contains(nodes[ch].box))
+        throw Error(fmt::format("ray-code layout: child {} box not inside parent {}", ch, k));
+      push(ch);
+    }
+  });
+}
+
+void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy) {
+  validate(nodes, ref_count);
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    const RayCodeNode& n = nodes[k];
+    if (n.is_leaf() || k == padding_node_of(nodes.size())) continue;
+    const uint32_t m = n.mask();
+    const bool ok = policy == MaskPolicy::Axis
+                        ? (m == 0xAAu || m == 0xCCu || m == 0xF0u)
+                        : m == raycode_geo_mask(nodes[n.first()].box, nodes[n.first() + 1].box);
+    if (!ok)
+      throw Error(fmt::format("ray-code layout: node {} has mask {:#04x}, not a {} mask", k, m,
+                              policy == MaskPolicy::Axis ? "split-axis" : "geo"));
+  }
+}
+
+}  // namespace raycode
