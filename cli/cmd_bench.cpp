@@ -42,7 +42,9 @@ int run_bench(const BenchArgs& a) {
   const Builder builder = parse_builder(a.builder);
   const std::vector<Method> methods = parse_cli_methods(a.methods);
   std::vector<RayKind> kinds;
-  for (const std::string& k : split_commas(a.kinds)) kinds.push_back(parse_ray_kind(k));
+  if (!a.kinds.empty())  // "" with --octant-dirs: the diagonals only
+    for (const std::string& k : split_commas(a.kinds)) kinds.push_back(parse_ray_kind(k));
+  if (kinds.empty() && !a.octant_dirs) throw Error("--kinds is empty and no --octant-dirs");
   std::vector<uint32_t> threads;
   for (uint32_t t : parse_threads_list(a.threads_list)) threads.push_back(resolve_threads(t));
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
@@ -193,7 +195,7 @@ Command add_bench_command(CLI::App& app) {
   sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--methods", a->methods, "Method ids, comma-separated, or all (= every method but brute)");
-  sub->add_option("--kinds", a->kinds, "Ray kinds, comma-separated (default primary,diffuse,inside)");
+  sub->add_option("--kinds", a->kinds, "Ray kinds, comma-separated (default primary,diffuse,inside; \"\" for none)");
   sub->add_flag("--octant-dirs", a->octant_dirs,
                 "Also dir rays along the 8 octant diagonals (±1,±1,±1), width x height each");
   sub->add_option("--width", a->width, "Rays per kind: width x height (default 256)");

@@ -59,7 +59,8 @@ constexpr LayoutName kLayouts[] = {{"bvh32 (stack-*)", Method::StackDist},
                                    {"skip-fixed", Method::SkipFixed},
                                    {"skip-random", Method::SkipRandom},
                                    {"raycode-axis (hapala)", Method::RaycodeAxis},
-                                   {"raycode-geo", Method::RaycodeGeo}};
+                                   {"raycode-geo", Method::RaycodeGeo},
+                                   {"raycode-sib", Method::RaycodeSib}};
 
 int run_info(const InfoArgs& a) {
   std::vector<Builder> builders;

@@ -15,8 +15,13 @@
 #include "raycode/trace.hpp"
 #include "raycode/traverse/trace_ray.hpp"
 #include "support.hpp"
+#include "traversal_fixtures.hpp"
 
 using namespace raycode;
+using test::NoHit;
+using test::bvh32_tree_nodes;
+using test::make_shape;
+using test::octant_rays;
 
 namespace {
 
@@ -40,23 +45,6 @@ RayCodeLayout raycode_layout(const BinaryTree& t, MaskPolicy policy) {
   return l;
 }
 
-// Bvh32 index → BinaryTree node, by walking both in parallel (make_bvh32 puts child[0] at
-// index and child[1] at index + 1).
-std::vector<uint32_t> bvh32_tree_nodes(const Accel& a) {
-  std::vector<uint32_t> map(a.bvh32.size(), 0);
-  if (a.bvh32.empty()) return map;
-  std::vector<std::pair<uint32_t, uint32_t>> todo{{0, 0}};
-  while (!todo.empty()) {
-    const auto [k, t] = todo.back();
-    todo.pop_back();
-    map[k] = t;
-    if (a.bvh32[k].is_leaf()) continue;
-    todo.push_back({a.bvh32[k].index, a.tree.nodes[t].child[0]});
-    todo.push_back({a.bvh32[k].index + 1, a.tree.nodes[t].child[1]});
-  }
-  return map;
-}
-
 // The boxes one method tests for one ray, as BinaryTree node ids in test order.
 template <Method M, class HitKind>
 std::vector<uint32_t> tested_boxes(const TraceViews& v, const Ray& ray,
@@ -71,62 +59,6 @@ std::vector<uint32_t> tested_boxes(const TraceViews& v, const Ray& ray,
   buf.resize(std::min(ctr.size, ctr.capacity));
   for (uint32_t& k : buf) k = to_tree.at(k);
   return buf;
-}
-
-// A leaf callback that never hits (every box on the ray's path is then visited).
-struct NoHit {
-  bool operator()(uint32_t, uint32_t, float&) const { return false; }
-};
-
-// Hand-made trees for the loop bounds, all boxes the same (so every ray meets every box and
-// the whole tree is walked). Shape "caterpillar": depth 64, each inner node with a leaf child
-// (alternating sides); "balanced": a full tree of 2^levels leaves; "random": random splits.
-BinaryTree make_shape(const std::string& shape, uint32_t size, uint64_t seed = 3) {
-  BinaryTree t;
-  const Box3f box{{0, 0, 0}, {1, 1, 1}};
-  std::mt19937_64 rng(seed);
-  auto leaf = [&](BinaryNode& n) {
-    n.first_ref = 0;
-    n.ref_count = 1;
-    n.split_axis = -1;
-  };
-  t.refs = {0};
-  t.nodes.push_back({});
-  struct Task {
-    uint32_t node, leaves, depth;
-  };
-  std::vector<Task> todo{{0, size, 1}};
-  while (!todo.empty()) {
-    const Task task = todo.back();
-    todo.pop_back();
-    t.nodes[task.node].box = box;
-    if (task.leaves <= 1 || task.depth >= kMaxDepth) {
-      leaf(t.nodes[task.node]);
-      continue;
-    }
-    uint32_t left = task.leaves / 2;
-    if (shape == "caterpillar") left = (task.depth & 1) ? 1 : task.leaves - 1;
-    if (shape == "random") left = 1 + uint32_t(rng() % (task.leaves - 1));
-    const uint32_t c = static_cast<uint32_t>(t.nodes.size());
-    t.nodes.push_back({});
-    t.nodes.push_back({});
-    BinaryNode& n = t.nodes[task.node];
-    n.child[0] = c;
-    n.child[1] = c + 1;
-    n.split_axis = int32_t(rng() % 3);
-    todo.push_back({c, left, task.depth + 1});
-    todo.push_back({c + 1, task.leaves - left, task.depth + 1});
-  }
-  return t;
-}
-
-std::vector<Ray> octant_rays() {
-  std::vector<Ray> rays;
-  for (uint32_t c = 0; c < 8; ++c) {
-    const Vec3f d{(c & 1) ? -1.f : 1.f, (c & 2) ? -1.f : 1.f, (c & 4) ? -1.f : 1.f};
-    rays.push_back({Vec3f{0.5f} - d * 4.f, 0.f, d, INFINITY});
-  }
-  return rays;
 }
 
 }  // namespace
@@ -439,17 +371,46 @@ TEST(StacklessTraversal, StackAxisRaycodeAxisAndHapalaTestTheSameBoxes) {
   EXPECT_GT(rays_checked, 5000u);
 }
 
+// raycode-trail changes only how the walk resumes after a subtree (one bit scan and the parent
+// links), not the order: it tests raycode-geo's boxes, in raycode-geo's order, for every ray.
+TEST(StacklessTraversal, RaycodeTrailTestsTheBoxesOfRaycodeGeo) {
+  size_t rays_checked = 0;
+  for (const auto& ns : test::adversarial_scenes()) {
+    const std::vector<Ray> rays = test::test_rays(ns.scene, 400, 23);
+    for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+      const Accel acc = build_accel(ns.scene, b);
+      const TraceViews v = make_trace_views(acc);
+      const std::vector<uint32_t> from_geo = raycode_layout(acc.tree, MaskPolicy::Geo).tree_node;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        Hit g, t;
+        const std::string ctx = ns.name + "/" + std::string(builder_id(b)) + " ray " + std::to_string(i);
+        ASSERT_EQ((tested_boxes<Method::RaycodeGeo, ClosestHit>(v, rays[i], from_geo, g)),
+                  (tested_boxes<Method::RaycodeTrail, ClosestHit>(v, rays[i], from_geo, t)))
+            << ctx;
+        EXPECT_EQ(g.t, t.t) << ctx;
+        EXPECT_EQ(g.prim, t.prim) << ctx;
+        ASSERT_EQ((tested_boxes<Method::RaycodeGeo, AnyHit>(v, rays[i], from_geo, g)),
+                  (tested_boxes<Method::RaycodeTrail, AnyHit>(v, rays[i], from_geo, t)))
+            << "any, " << ctx;
+        ++rays_checked;
+      }
+    }
+  }
+  EXPECT_GT(rays_checked, 5000u);
+}
+
 TEST(StacklessTraversal, CountersAreConsistent) {
   const Scene s = make_procedural_scene("soup", 3000);
   const Accel acc = build_accel(s, Builder::Sah);
   const std::vector<Ray> rays = test::test_rays(s, 2000, 5);
   std::vector<Hit> hits(rays.size());
-  std::vector<RayCounters> axis, hap, geo, skip, naive;
+  std::vector<RayCounters> axis, hap, geo, skip, naive, trail;
   trace(acc, rays, hits, {.method = Method::RaycodeAxis, .threads = 1}, &axis);
   trace(acc, rays, hits, {.method = Method::Hapala, .threads = 1}, &hap);
   trace(acc, rays, hits, {.method = Method::RaycodeGeo, .threads = 1}, &geo);
   trace(acc, rays, hits, {.method = Method::SkipFixed, .threads = 1}, &skip);
   trace(acc, rays, hits, {.method = Method::StackNaive, .threads = 1}, &naive);
+  trace(acc, rays, hits, {.method = Method::RaycodeTrail, .threads = 1}, &trail);
   const uint32_t n = uint32_t(acc.raycode_axis.size());
   for (size_t i = 0; i < rays.size(); ++i) {
     // Same boxes; hapala fetches no parent after a near child, so it never fetches more.
@@ -463,6 +424,12 @@ TEST(StacklessTraversal, CountersAreConsistent) {
     EXPECT_EQ(skip[i].node_visits, skip[i].box_tests);
     EXPECT_EQ(skip[i].parent_steps, 0u);
     EXPECT_EQ(naive[i].node_visits, naive[i].box_tests);
+    // The trail tests geo's boxes; it fetches no record to leave a first child or for the last
+    // level of a climb, and stops without climbing once no sibling is pending.
+    EXPECT_EQ(trail[i].box_tests, geo[i].box_tests);
+    EXPECT_LE(trail[i].parent_steps, geo[i].parent_steps);
+    EXPECT_LE(trail[i].node_visits, geo[i].node_visits);
+    EXPECT_GE(trail[i].node_visits, trail[i].box_tests);
   }
 }
 
@@ -501,8 +468,9 @@ TEST(StacklessTraversal, LoopsAreBoundedOnAdversarialTrees) {
         // Every box is the same and no leaf hits: the whole tree is walked.
         const BoxRay br = make_box_ray(r);
         float tmax = INFINITY;
-        Counters<Counting> a, h, g, s;
+        Counters<Counting> a, h, g, s, tr;
         traverse_raycode<ClosestHit>(Accel::view(rc.nodes), br, 0.f, tmax, NoHit{}, a);
+        traverse_raycode_trail<ClosestHit>(Accel::view(geo.nodes), br, 0.f, tmax, NoHit{}, tr);
         traverse_hapala<ClosestHit>(Accel::view(rc.nodes), br, 0.f, tmax, NoHit{}, h);
         traverse_raycode<ClosestHit>(Accel::view(geo.nodes), br, 0.f, tmax, NoHit{}, g);
         traverse_skip<ClosestHit>(Accel::view(skip.nodes), br, 0.f, tmax, NoHit{}, s);
@@ -515,6 +483,11 @@ TEST(StacklessTraversal, LoopsAreBoundedOnAdversarialTrees) {
         EXPECT_EQ(h.c.box_tests, n) << ctx;
         EXPECT_LE(h.c.node_visits, 2 * n - 1) << ctx;
         EXPECT_EQ(s.c.box_tests, n) << ctx;
+        // The trail: each node once; an ancestor record once per climb through it, and no
+        // climb at all once no sibling is pending (geo climbs back to the root to learn that).
+        EXPECT_EQ(tr.c.box_tests, n) << ctx;
+        EXPECT_LE(tr.c.parent_steps, g.c.parent_steps) << ctx;
+        EXPECT_LE(tr.c.node_visits, 2 * n - 1) << ctx;
       }
     }
   }
@@ -542,13 +515,15 @@ TEST(StacklessTraversal, CorruptedTreesTerminate) {
     for (const Ray& r : octant_rays()) {
       const BoxRay br = make_box_ray(r);
       float tmax = INFINITY;
-      Counters<Counting> a, h, s;
+      Counters<Counting> a, h, s, tr;
       traverse_raycode<ClosestHit>(Accel::view(bad), br, 0.f, tmax, NoHit{}, a);
+      traverse_raycode_trail<ClosestHit>(Accel::view(bad), br, 0.f, tmax, NoHit{}, tr);
       traverse_hapala<ClosestHit>(Accel::view(bad), br, 0.f, tmax, NoHit{}, h);
       traverse_skip<ClosestHit>(Accel::view(bads), br, 0.f, tmax, NoHit{}, s);
       EXPECT_LE(a.c.node_visits, 2 * n + 2);
       EXPECT_LE(h.c.node_visits, 2 * n + 3);
       EXPECT_LE(s.c.node_visits, 2 * n + 2);
+      EXPECT_LE(tr.c.node_visits, 2 * n + 2);
     }
     ++caught;
   }

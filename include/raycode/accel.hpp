@@ -1,6 +1,7 @@
 #pragma once
 // A scene's BVH: the build tree and every traversal layout made from it. Host only.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "raycode/core/node_array.hpp"
@@ -12,6 +13,7 @@
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/raycode_node.hpp"
+#include "raycode/layout/raycode_sib_node.hpp"
 #include "raycode/layout/skip_node.hpp"
 #include "raycode/method.hpp"
 #include "raycode/scene.hpp"
@@ -36,12 +38,17 @@ struct Accel {
   NodeArray<Bvh32Node> bvh32;     // stack-* methods
   NodeArray<SkipNode> skip_fixed, skip_random;        // skip-fixed, skip-random
   NodeArray<RayCodeNode> raycode_axis, raycode_geo;   // raycode-axis (and hapala), raycode-geo
+  NodeArray<RayCodeSibNode> raycode_sib;              // raycode-sib; empty past its limits:
+  std::string raycode_sib_unavailable;                // then why (check_method reports it)
 
   Bvh32View bvh32_view() const { return {bvh32.data(), static_cast<uint32_t>(bvh32.size())}; }
   static SkipView view(const NodeArray<SkipNode>& v) {
     return {v.data(), static_cast<uint32_t>(v.size())};
   }
   static RayCodeView view(const NodeArray<RayCodeNode>& v) {
+    return {v.data(), static_cast<uint32_t>(v.size())};
+  }
+  static RayCodeSibView view(const NodeArray<RayCodeSibNode>& v) {
     return {v.data(), static_cast<uint32_t>(v.size())};
   }
   // Nodes and bytes of the node layout a method traverses (layout_of(m); not counting
@@ -55,7 +62,11 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
 // What trace() and gpu_trace() check before anything else, so that both devices fail alike:
 // throws Error for a value outside the method table (throw_unknown_method) and for a method
 // whose layout the accel lacks while its tree is not empty ("method 'skip-fixed' is
-// unavailable: the accel has no skip-fixed layout").
+// unavailable: the accel has no skip-fixed layout"), and for the trail methods (raycode-trail,
+// dist-trail, dist-trail-short) on a tree of more than kMaxDepth (64) levels by stats.depth.
+// raycode-sib on an accel whose tree is past that layout's limits names the limit
+// (raycode_sib_unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
+// limit of 8388608 (23-bit first reference)".
 void check_method(const Accel& accel, Method m);
 
 // Convert a build tree to the 32-byte standard layout (children adjacent: the converter

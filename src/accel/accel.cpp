@@ -7,6 +7,7 @@
 #include "raycode/build/tree_stats.hpp"
 #include "raycode/core/error.hpp"
 #include "raycode/layout/raycode_layout.hpp"
+#include "raycode/layout/raycode_sib_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
 
 namespace raycode {
@@ -41,10 +42,13 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   a.skip_random = make_skip_layout(a.tree, SkipOrder::Random, kSkipRandomSeed);
   a.raycode_axis = make_raycode_layout(a.tree, MaskPolicy::Axis);
   a.raycode_geo = make_raycode_layout(a.tree, MaskPolicy::Geo);
+  // Past its (narrower) limits raycode-sib is left out, not the whole accel.
+  a.raycode_sib = make_raycode_sib_layout(a.tree, nullptr, &a.raycode_sib_unavailable);
   validate(a.skip_fixed, refs);
   validate(a.skip_random, refs);
   validate(a.raycode_axis, refs, MaskPolicy::Axis);
   validate(a.raycode_geo, refs, MaskPolicy::Geo);
+  validate(a.raycode_sib, refs);
   return a;
 }
 
@@ -59,6 +63,7 @@ uint64_t layout_size(const Accel& a, Layout l) {
     case Layout::SkipRandom: return a.skip_random.size();
     case Layout::RaycodeAxis: return a.raycode_axis.size();
     case Layout::RaycodeGeo: return a.raycode_geo.size();
+    case Layout::RaycodeSib: return a.raycode_sib.size();
   }
   return 0;
 }
@@ -75,9 +80,21 @@ uint64_t Accel::layout_bytes(Method m) const { return layout_nodes(m) * 32u; }
 void check_method(const Accel& accel, Method m) {
   if (!is_known(m)) throw_unknown_method(m);
   const Layout l = layout_of(m);
+  if (l == Layout::RaycodeSib && !accel.tree.empty() && accel.raycode_sib.empty() &&
+      !accel.raycode_sib_unavailable.empty())
+    throw Error(fmt::format("method '{}' is unavailable: {}", method_id(m),
+                            accel.raycode_sib_unavailable));
   if (l != Layout::None && !accel.tree.empty() && layout_size(accel, l) == 0)
     throw Error(fmt::format("method '{}' is unavailable: the accel has no {} layout", method_id(m),
                             layout_id(l)));
+  // The trail methods keep one bit per level in 64-bit registers (build_accel's validate()
+  // already bounds the depth; this catches an accel assembled by hand with its stats).
+  const bool level_bits =
+      m == Method::RaycodeTrail || m == Method::DistTrail || m == Method::DistTrailShort;
+  if (level_bits && accel.stats.depth > kMaxDepth)
+    throw Error(fmt::format("method '{}' supports trees of at most {} levels (one bit per level "
+                            "in 64-bit registers); this tree has {}",
+                            method_id(m), kMaxDepth, accel.stats.depth));
 }
 
 }  // namespace raycode

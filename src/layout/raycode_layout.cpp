@@ -24,6 +24,17 @@ void check_raycode_limits(uint64_t node_count, uint64_t ref_count, uint32_t max_
                             max_leaf_refs, kMaxLeafRefs));
 }
 
+uint32_t raycode_node_mask(const BinaryTree& tree, const BinaryNode& n, uint32_t src,
+                           MaskPolicy policy, const char* what) {
+  if (policy == MaskPolicy::Axis) {
+    if (n.split_axis < 0 || n.split_axis > 2)
+      throw Error(fmt::format("{}: inner node {} has no split axis (use geo)", what, src));
+    return raycode_axis_mask(uint32_t(n.split_axis));
+  }
+  return raycode_geo_mask(tree_node_at(tree, n.child[0], what).box,
+                          tree_node_at(tree, n.child[1], what).box);
+}
+
 NodeArray<RayCodeNode> make_raycode_layout(const BinaryTree& tree, MaskPolicy policy,
                                            std::vector<uint32_t>* tree_node) {
   NodeArray<RayCodeNode> out;
@@ -48,15 +59,7 @@ NodeArray<RayCodeNode> make_raycode_layout(const BinaryTree& tree, MaskPolicy po
       o.link = (n.ref_count << 24) | parent;
       return;
     }
-    uint32_t mask = 0;
-    if (policy == MaskPolicy::Axis) {
-      if (n.split_axis < 0 || n.split_axis > 2)
-        throw Error(fmt::format("ray-code layout: inner node {} has no split axis (use geo)", src));
-      mask = raycode_axis_mask(uint32_t(n.split_axis));
-    } else {
-      mask = raycode_geo_mask(tree_node_at(tree, n.child[0], "ray-code layout").box,
-                              tree_node_at(tree, n.child[1], "ray-code layout").box);
-    }
+    const uint32_t mask = raycode_node_mask(tree, n, src, policy, "ray-code layout");
     o.index = first_child;
     o.link = (mask << 24) | parent;
   });

@@ -48,6 +48,7 @@ std::string_view layout_id(Layout l) {
     case Layout::SkipRandom: return "skip-random";
     case Layout::RaycodeAxis: return "raycode-axis";
     case Layout::RaycodeGeo: return "raycode-geo";
+    case Layout::RaycodeSib: return "raycode-sib";
   }
   return "?";
 }

@@ -35,6 +35,13 @@ inline uint32_t raycode_geo_mask(const Box3f& first, const Box3f& second) {
   return mask;
 }
 
+// The mask `policy` gives the inner build-tree node n (index src in tree): the axis table of its
+// split axis, or raycode_geo_mask of its children's boxes. The one mask rule of every layout
+// that stores masks (ray-code, raycode-sib). Throws Error "<what>: ..." for Axis on a node
+// without a split axis and for a child index out of range.
+uint32_t raycode_node_mask(const BinaryTree& tree, const BinaryNode& n, uint32_t src,
+                           MaskPolicy policy, const char* what);
+
 // The tree_node entry of the padding node.
 inline constexpr uint32_t kNoTreeNode = 0xFFFFFFFFu;
 

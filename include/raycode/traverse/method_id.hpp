@@ -20,7 +20,11 @@ namespace raycode {
   X(SkipRandom, "skip-random", SkipRandom) /* threaded layout, children shuffled at build */     \
   X(RaycodeAxis, "raycode-axis", RaycodeAxis) /* ray-code node, mask from the split axis */      \
   X(RaycodeGeo, "raycode-geo", RaycodeGeo)    /* ray-code node, mask from child centroids */     \
-  X(Hapala, "hapala", RaycodeAxis)      /* parent pointers, three-state automaton */
+  X(Hapala, "hapala", RaycodeAxis)      /* parent pointers, three-state automaton */             \
+  X(RaycodeSib, "raycode-sib", RaycodeSib) /* geo order, each node holds its parent's mask */      \
+  X(RaycodeTrail, "raycode-trail", RaycodeGeo) /* geo order, 64-bit trail + parent links */      \
+  X(DistTrail, "dist-trail", RaycodeGeo) /* stack-dist's order, pending/stale bits per level */  \
+  X(DistTrailShort, "dist-trail-short", RaycodeGeo) /* dist-trail behind a 6-entry short stack */
 
 enum class Method {
 #define RAYCODE_METHOD_ENUM(name, id, layout) name,
@@ -33,7 +37,10 @@ inline constexpr uint32_t kMethodCount = 0 RAYCODE_METHODS(RAYCODE_METHOD_COUNT)
 #undef RAYCODE_METHOD_COUNT
 
 // The node arrays of an accel; each method traverses one (brute none).
-enum class Layout : uint32_t { None, Bvh32, SkipFixed, SkipRandom, RaycodeAxis, RaycodeGeo };
+enum class Layout : uint32_t {
+  None, Bvh32, SkipFixed, SkipRandom, RaycodeAxis, RaycodeGeo,
+  RaycodeSib,  // raycode-sib: RayCodeSibNode (layout/raycode_sib_node.hpp)
+};
 
 // True for the values of the table (a Method cast from an unchecked integer may be neither).
 RAYCODE_HD constexpr bool is_known(Method m) { return uint32_t(m) < kMethodCount; }

@@ -7,17 +7,20 @@
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/limits.hpp"
 #include "raycode/layout/bvh32.hpp"
+#include "raycode/traverse/recording.hpp"
 #include "raycode/traverse/tags.hpp"
 
 namespace raycode {
 
 // node_visits: nodes made current (root, descended and popped children).
-// box_tests: the root's test plus two per inner node visited.
+// box_tests: the root's test plus two per inner node visited. The record_* hooks are no-ops
+// unless the counters are Recording (the tests compare dist-trail's visit order with this one).
 template <class HitKind, class CountKind, class LeafFn>
 RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, float tmin,
                                     float& tmax, LeafFn&& leaf, Counters<CountKind>& ctr) {
   if (bvh.node_count == 0) return;
   ctr.box_test();
+  record_box_test(ctr, 0);
   if (!intersect_box(bvh.nodes[0].box, ray, tmin, tmax).hit) return;
   struct Entry {
     uint32_t node;
@@ -28,6 +31,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
   uint32_t cur = 0;
   for (;;) {
     ctr.node_visit();
+    record_visit(ctr, cur);
     const Bvh32Node& n = bvh.nodes[cur];
     if (n.is_leaf()) {
       // Leaf: hand its references to the callback; any-hit ends at the first hit.
@@ -36,6 +40,8 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
       // Inner: test both children, descend into the nearer, push the farther.
       const uint32_t c = n.index;
       ctr.box_test(2);
+      record_box_test(ctr, c);
+      record_box_test(ctr, c + 1);
       const SlabHit h0 = intersect_box(bvh.nodes[c].box, ray, tmin, tmax);
       const SlabHit h1 = intersect_box(bvh.nodes[c + 1].box, ray, tmin, tmax);
       if (h0.hit && h1.hit) {

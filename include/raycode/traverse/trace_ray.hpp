@@ -9,11 +9,15 @@
 #include "raycode/traverse/triangle_leaf.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/raycode_node.hpp"
+#include "raycode/layout/raycode_sib_node.hpp"
 #include "raycode/layout/skip_node.hpp"
 #include "raycode/traverse/method_id.hpp"
 #include "raycode/traverse/brute.hpp"
+#include "raycode/traverse/dist_trail.hpp"
 #include "raycode/traverse/hapala.hpp"
 #include "raycode/traverse/raycode.hpp"
+#include "raycode/traverse/raycode_sib.hpp"
+#include "raycode/traverse/raycode_trail.hpp"
 #include "raycode/traverse/skip.hpp"
 #include "raycode/traverse/stack_axis.hpp"
 #include "raycode/traverse/stack_dist.hpp"
@@ -27,6 +31,7 @@ struct TraceViews {
   Bvh32View bvh32;
   SkipView skip_fixed, skip_random;
   RayCodeView raycode_axis, raycode_geo;
+  RayCodeSibView raycode_sib;
   const Triangle* ref_tris = nullptr;   // per reference
   const uint32_t* ref_prims = nullptr;  // per reference
   const Triangle* tris = nullptr;       // load order (brute)
@@ -63,6 +68,14 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     traverse_raycode<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::RaycodeGeo) {
     traverse_raycode<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::RaycodeTrail) {
+    traverse_raycode_trail<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::DistTrail) {
+    traverse_dist_trail<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::DistTrailShort) {
+    traverse_dist_trail_short<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::RaycodeSib) {
+    traverse_raycode_sib<HitKind>(v.raycode_sib, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::Hapala) {
     traverse_hapala<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
   } else {
