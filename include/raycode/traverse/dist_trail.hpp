@@ -82,8 +82,8 @@ struct DistTrailSlots {
 };
 
 // The slots of "dist-trail-short". "dist-trail" has none: the two registers alone, the
-// stackless form. Four slots already bring dist-trail-short's box tests within 2% of
-// stack-dist's on every ray set of bench/results; six leave almost no resume to the climb.
+// stackless form. Six: the pending siblings a ray resumes are almost always among its deepest
+// few, so the climb and the re-test become rare (the figures are in bench/results).
 inline constexpr uint32_t kDistTrailShortSlots = 6;
 
 // node_visits: node records fetched: nodes made current (the same as stack-dist's visits),
