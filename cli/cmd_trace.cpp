@@ -21,7 +21,8 @@ struct TraceArgs {
   std::string scene = kDefaultScene;
   std::string rays, out, stats;
   std::string builder = "sah", method = "stack-dist", mode = "closest", device = "cpu";
-  uint32_t threads = 0, repeat = 3;
+  std::string threads = "0";  // parse_thread_count: one message for every count out of range
+  uint32_t repeat = 3;
   uint64_t seed = 1;
   bool count = false, epo = false;
 };
@@ -33,25 +34,51 @@ std::string method_out_path(const std::string& out, Method m) {
   return p.string() + "." + std::string(method_id(m)) + ext;
 }
 
+// Whether two output names are one file: the same path once made absolute and normal, or
+// (both existing) the same inode through links.
+bool same_output(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ea, eb, ee;
+  const fs::path pa = fs::weakly_canonical(fs::absolute(a), ea), pb = fs::weakly_canonical(fs::absolute(b), eb);
+  if (!ea && !eb && pa == pb) return true;
+  return fs::equivalent(a, b, ee);
+}
+
 int run_trace(const TraceArgs& a) {
   const std::vector<Method> methods = parse_cli_methods(a.method);
   const Builder builder = parse_builder(a.builder);
   const HitMode mode = parse_hit_mode(a.mode);
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
+  const uint32_t threads_opt = parse_thread_count(a.threads, "--threads");
   if (a.device != "cpu" && a.device != "gpu")
     throw Error(fmt::format("unknown device '{}' (valid: cpu, gpu)", a.device));
   const bool on_gpu = a.device == "gpu";
   if (std::string why; on_gpu && !gpu_available(&why)) throw Error("--device gpu: " + why);
+  // The outputs are checked before any work: distinct paths, folders that can take them.
+  std::vector<std::string> outputs;
+  if (!a.out.empty())
+    for (Method m : methods) outputs.push_back(methods.size() == 1 ? a.out : method_out_path(a.out, m));
+  if (!a.stats.empty()) outputs.push_back(a.stats);
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    check_output_path(outputs[i]);
+    for (size_t j = 0; j < i; ++j)
+      if (same_output(outputs[i], outputs[j]))
+        throw Error(fmt::format("{} and {} are the same file (give --out and --stats different names)",
+                                outputs[j], outputs[i]));
+  }
   const std::vector<Ray> rays = read_rays_npy(a.rays);
   check_rays(rays);
   const Scene scene = load_scene_cli(a.scene);
   const Accel accel = build_accel_cli(scene, builder, a.epo);
-  const uint32_t threads = resolve_threads(a.threads);
+  const uint32_t threads = resolve_threads(threads_opt);
   const std::string device = on_gpu ? "gpu: " + gpu_name() : cpu_device_name();
   nlohmann::json all = nlohmann::json::array();
+  // Every file is written under a temporary name first and renamed only when all are complete,
+  // so a failure leaves the previous outputs, never a mix of old and new.
+  std::vector<PendingFile> pending;
   std::vector<Hit> hits(rays.size());
   for (Method m : methods) {
-    TraceOptions to{.method = m, .mode = mode, .threads = a.threads, .seed = a.seed};
+    TraceOptions to{.method = m, .mode = mode, .threads = threads_opt, .seed = a.seed};
     RunStats s = accel_run_stats(accel, m, a.epo);
     s.scene = scene.name;
     s.mode = std::string(hit_mode_id(mode));
@@ -70,7 +97,7 @@ int run_trace(const TraceArgs& a) {
       std::vector<Hit> chits(rays.size());
       trace(accel, rays, chits, to, &ctr);
       std::vector<uint32_t> oracle;
-      if (mode == HitMode::Closest) oracle = oracle_counts(accel, rays, chits, a.threads);
+      if (mode == HitMode::Closest) oracle = oracle_counts(accel, rays, chits, threads_opt);
       s.counters = summarize_counters(ctr, oracle);
     }
     uint64_t hit_count = 0;
@@ -84,10 +111,11 @@ int run_trace(const TraceArgs& a) {
                                  : "");
     fmt::print("{:<13} {} rays  {} hits  {:.4f} s  {:.3f} Mrays/s ({} threads){}\n", method_id(m),
                rays.size(), hit_count, s.seconds, s.rays_per_s() * 1e-6, threads, counters);
-    if (!a.out.empty()) write_hits_npy(methods.size() == 1 ? a.out : method_out_path(a.out, m), hits);
+    if (!a.out.empty()) pending.push_back(prepare_hits_npy(outputs[pending.size()], hits));
     all.push_back(to_json(s));
   }
-  if (!a.stats.empty()) write_json_file(a.stats, (methods.size() == 1 ? all[0] : all).dump(2));
+  if (!a.stats.empty()) pending.push_back(prepare_json_file(a.stats, (methods.size() == 1 ? all[0] : all).dump(2)));
+  for (PendingFile& f : pending) f.commit();
   return 0;
 }
 

@@ -7,11 +7,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <cmath>
-#include <fstream>
 #include <limits>
 
 #include "progress.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/trace.hpp"
 
 namespace raycode::cli {
 
@@ -49,6 +49,17 @@ std::vector<Method> parse_cli_methods(const std::string& list) {
   return parse_method_list(list);
 }
 
+uint32_t parse_thread_count(const std::string& text, const std::string& option) {
+  uint64_t n = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  if (ptr != text.data() + text.size() || (ec != std::errc() && ec != std::errc::result_out_of_range) ||
+      text.empty())
+    throw Error(fmt::format("{}: '{}' is not a thread count", option, text));
+  if (ec == std::errc::result_out_of_range || n > kMaxThreads)
+    throw Error(fmt::format("{}: {} threads is more than the maximum of {}", option, text, kMaxThreads));
+  return uint32_t(n);
+}
+
 std::vector<uint32_t> parse_threads_list(const std::string& list) {
   std::vector<uint32_t> out;
   for (const std::string& p : split_commas(list)) {
@@ -56,11 +67,9 @@ std::vector<uint32_t> parse_threads_list(const std::string& list) {
       out.push_back(0);
       continue;
     }
-    uint32_t n = 0;
-    const auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), n);
-    if (ec != std::errc() || ptr != p.data() + p.size() || n == 0)
+    if (p.empty() || p.find_first_not_of("0123456789") != std::string::npos || p.find_first_not_of('0') == std::string::npos)
       throw Error(fmt::format("--threads-list: '{}' is not a positive thread count or 'all'", p));
-    out.push_back(n);
+    out.push_back(parse_thread_count(p, "--threads-list"));
   }
   return out;
 }
@@ -103,12 +112,10 @@ double best_seconds(uint32_t repeats, const std::function<void()>& f, const std:
   return best;
 }
 
-void write_json_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw Error(fmt::format("{}: cannot create file", path));
-  out << text << '\n';
-  out.close();
-  if (!out) throw Error(fmt::format("{}: write error", path));
+PendingFile prepare_json_file(const std::string& path, const std::string& text) {
+  return PendingFile(path, {text, "\n"});
 }
+
+void write_json_file(const std::string& path, const std::string& text) { prepare_json_file(path, text).commit(); }
 
 }  // namespace raycode::cli

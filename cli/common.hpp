@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "raycode/accel.hpp"
+#include "raycode/file_io.hpp"
 #include "raycode/method.hpp"
 #include "raycode/scene.hpp"
 
@@ -30,7 +31,9 @@ Vec3f parse_vec3(const std::string& text, const std::string& option);
 // The CLI's method lists: "all" = every method except brute (O(N) per ray: name it to run it),
 // otherwise comma-separated ids (parse_method's errors).
 std::vector<Method> parse_cli_methods(const std::string& list);
-// Comma-separated thread counts; "all" = 0 (all cores).
+// A thread count (0 = all cores) of at most kMaxThreads; throws Error naming the option.
+uint32_t parse_thread_count(const std::string& text, const std::string& option);
+// Comma-separated positive thread counts; "all" = 0 (all cores).
 std::vector<uint32_t> parse_threads_list(const std::string& list);
 std::vector<std::string> split_commas(const std::string& list);
 
@@ -41,6 +44,8 @@ Accel build_accel_cli(const Scene& scene, Builder builder, bool with_epo = false
 // Runs f once as a warm-up, then `repeats` times; the best wall time in seconds.
 double best_seconds(uint32_t repeats, const std::function<void()>& f, const std::string& label);
 
+// The text and a newline, replacing the file whole (file_io.hpp).
 void write_json_file(const std::string& path, const std::string& text);
+PendingFile prepare_json_file(const std::string& path, const std::string& text);
 
 }  // namespace raycode::cli

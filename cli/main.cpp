@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <new>
@@ -24,6 +25,8 @@ void print_error(const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write past `ulimit -f` then fails with EFBIG and is reported, instead of killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"raycode: BVH ray tracing with per-node ray codes (stackless traversal)", "raycode"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");

@@ -211,3 +211,82 @@ TEST(Cli, BadInputsFailWithOneLine) {
   expect_clean_failure(run_cli("trace", dir), "--rays", "missing required option");
   expect_clean_failure(run_cli("frobnicate", dir), "frobnicate", "unknown subcommand");
 }
+
+TEST(Cli, HostileOptionsFailWithOneLine) {
+  const fs::path dir = test::temp_dir("cli_hostile_opts");
+  const fs::path rays = dir / "r.npy";
+  // Enough rays for the traced run to go through a task arena.
+  write_rays_npy(rays, std::vector<Ray>(256, Ray{{0.f, 1.f, 0.f}, 0.f, {1.f, 0.f, 0.f}, INFINITY}));
+  // Thread counts past oneTBB's limit crashed it; past 2^31 they wrapped.
+  for (const char* n : {"65537", "2147483648", "4294967295", "4294967296", "99999999999999999999999"}) {
+    const RunResult r = run_cli(fmt::format("trace --scene proc:soup --rays {} --repeat 1 --threads {}", q(rays), n), dir);
+    expect_clean_failure(r, "maximum of 65536", std::string("--threads ") + n);
+    EXPECT_EQ(r.rc, 1) << n;
+    EXPECT_NE(r.err.find(n), std::string::npos) << r.err;
+  }
+  expect_clean_failure(run_cli(fmt::format("trace --scene proc:soup --rays {} --threads -1", q(rays)), dir),
+                       "not a thread count", "--threads -1");
+  ASSERT_EQ(run_cli(fmt::format("trace --scene proc:soup --rays {} --repeat 1 --threads 65536", q(rays)), dir).rc, 0);
+  expect_clean_failure(run_cli("bench proc:soup --methods stack-dist --kinds inside --width 4 --height 4 "
+                               "--repeat 1 --threads-list 1,70000", dir),
+                       "maximum of 65536", "--threads-list 70000");
+  // Rays files that are not regular files, or loop, are refused before anything is read.
+  expect_clean_failure(run_cli("trace --rays /dev/zero", dir), "not a regular file", "--rays /dev/zero");
+  fs::create_symlink(dir / "b.npy", dir / "a.npy");
+  fs::create_symlink(dir / "a.npy", dir / "b.npy");
+  expect_clean_failure(run_cli(fmt::format("trace --rays {}", q(dir / "a.npy")), dir), "symbolic link loop",
+                       "symlink loop");
+  // Finite non-zero vectors whose squared length leaves float's range are still directions.
+  for (const char* d : {"1e30,0,1e30", "1e-40,0,0", "3e38,-3e38,3e38"}) {
+    const RunResult r = run_cli(fmt::format("rays proc:soup --kind dir --dir {} --width 2 --height 2 --out {}", d,
+                                            q(dir / "d.npy")), dir);
+    ASSERT_EQ(r.rc, 0) << d << ": " << r.err;
+    for (const Ray& ray : read_rays_npy(dir / "d.npy"))
+      EXPECT_NEAR(std::sqrt(ray.dir.x * ray.dir.x + ray.dir.y * ray.dir.y + ray.dir.z * ray.dir.z), 1.0, 1e-6) << d;
+  }
+  ASSERT_EQ(run_cli(fmt::format("rays proc:soup --eye 0,0,0 --at 1e-30,1e-30,0 --up 0,1e30,0 --width 2 "
+                                "--height 2 --out {}", q(dir / "d.npy")), dir).rc, 0);
+  expect_clean_failure(run_cli(fmt::format("rays proc:soup --kind dir --dir 0,0,0 --out {}", q(dir / "d.npy")), dir),
+                       "non-zero", "zero --dir");
+}
+
+TEST(Cli, OutputsAreCheckedFirstAndReplacedWhole) {
+  const fs::path dir = test::temp_dir("cli_hostile_out");
+  const fs::path rays = dir / "r.npy";
+  ASSERT_EQ(run_cli(fmt::format("rays proc:soup --kind inside --width 32 --height 32 --out {}", q(rays)), dir).rc, 0);
+  const std::string trace = fmt::format("trace --scene proc:soup --rays {} --repeat 1 ", q(rays));
+  // The same file twice.
+  expect_clean_failure(run_cli(trace + fmt::format("--out {} --stats {}", q(dir / "x"), q(dir / "x")), dir),
+                       "same file", "--out == --stats");
+  expect_clean_failure(run_cli(trace + fmt::format("--out {} --stats {}", q(dir / "x"), q(dir / "." / "x")), dir),
+                       "same file", "--out == --stats through ./");
+  expect_clean_failure(run_cli(trace + fmt::format("--method stack-dist,brute --out {} --stats {}", q(dir / "h.npy"),
+                                                   q(dir / "h.brute.npy")), dir),
+                       "same file", "a method's hits == --stats");
+  EXPECT_FALSE(fs::exists(dir / "x"));
+  // Unwritable outputs are reported before tracing (brute on 1024 rays would print its line).
+  const RunResult r = run_cli(trace + fmt::format("--method brute --out {}", q(dir / "absent" / "h.npy")), dir);
+  expect_clean_failure(r, "absent", "--out in a missing folder");
+  EXPECT_EQ(r.out.find("brute"), std::string::npos) << r.out;
+  expect_clean_failure(run_cli(trace + fmt::format("--out {}", q(dir)), dir), "folder", "--out a folder");
+  // A failing --stats leaves none of the hits files behind.
+  expect_clean_failure(run_cli(trace + fmt::format("--method stack-dist,brute --out {} --stats {}", q(dir / "m.npy"),
+                                                   q(dir)), dir), "folder", "--stats a folder");
+  EXPECT_FALSE(fs::exists(dir / "m.stack-dist.npy"));
+  EXPECT_FALSE(fs::exists(dir / "m.brute.npy"));
+  // A write cut short (ulimit -f: EFBIG, not SIGXFSZ) keeps the previous file and leaves no temporary.
+  ASSERT_EQ(run_cli(trace + fmt::format("--out {}", q(dir / "h.npy")), dir).rc, 0);
+  const std::string before = slurp(dir / "h.npy");
+  ASSERT_GT(before.size(), 10240u);
+  const std::string cmd = fmt::format("(ulimit -f 8; '{}' {} --out {} >/dev/null 2>{})", RAYCODE_CLI_PATH, trace,
+                                      q(dir / "h.npy"), q(dir / "cut_err.txt"));
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = slurp(dir / "cut_err.txt");
+  EXPECT_EQ(err.rfind("raycode: error: ", 0), 0u) << err;
+  EXPECT_NE(err.find("File too large"), std::string::npos) << err;
+  EXPECT_EQ(slurp(dir / "h.npy"), before);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}

@@ -136,3 +136,68 @@ TEST(Npy, RejectsBadFiles) {
                         false, "dtype");
   EXPECT_THROW(read_rays_npy(test::temp_dir("npy_missing") / "absent.npy"), Error);
 }
+
+TEST(Npy, DeeplyNestedHeaderIsAnErrorNotAStackOverflow) {
+  // Legal Python literal syntax, nested far beyond any real header.
+  const std::string deep = std::string(26000, '[') + std::string(26000, ']');
+  const std::string bytes = make_header(1, "{'descr': " + deep + ", 'fortran_order': False, 'shape': (3, 8), }");
+  expect_one_line_error(bytes + raw(sample_rays()), true, "nested");
+  // Real structured dtypes nest a few levels and still parse.
+  EXPECT_EQ(decode_hits_npy(encode_hits_npy({Hit{}}), "x").size(), 1u);
+}
+
+TEST(Npy, FileReaderChecksTheFileBeforeReadingIt) {
+  const std::filesystem::path dir = test::temp_dir("npy_files");
+  auto message = [](const std::filesystem::path& p) {
+    try {
+      read_rays_npy(p);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // Not a regular file: nothing is read (reading /dev/zero would never end).
+  EXPECT_NE(message("/dev/zero").find("not a regular file"), std::string::npos) << message("/dev/zero");
+  // A symlink loop is named as such.
+  std::filesystem::create_symlink(dir / "b.npy", dir / "a.npy");
+  std::filesystem::create_symlink(dir / "a.npy", dir / "b.npy");
+  EXPECT_NE(message(dir / "a.npy").find("symbolic link loop"), std::string::npos) << message(dir / "a.npy");
+  // Bytes beyond the data are counted from the file size: a sparse 5 GiB file, not read.
+  const std::filesystem::path big = dir / "big.npy";
+  write_rays_npy(big, sample_rays());
+  const uint64_t size = std::filesystem::file_size(big);
+  std::filesystem::resize_file(big, uint64_t(5) << 30);
+  EXPECT_NE(message(big).find(std::to_string((uint64_t(5) << 30) - size) + " bytes after the data"),
+            std::string::npos) << message(big);
+  // A header promising more elements than the file holds: truncated, before any allocation.
+  {
+    std::ofstream(dir / "huge.npy", std::ios::binary)
+        << make_header(1, "{'descr': '<f4', 'fortran_order': False, 'shape': (1099511627776, 8), }")
+        << raw(sample_rays());
+  }
+  EXPECT_NE(message(dir / "huge.npy").find("truncated"), std::string::npos) << message(dir / "huge.npy");
+  // The file reader gives what the in-memory one does.
+  write_rays_npy(big, sample_rays());
+  EXPECT_EQ(raw(read_rays_npy(big)), raw(sample_rays()));
+  std::ofstream(dir / "cut.npy", std::ios::binary) << encode_rays_npy(sample_rays()).substr(0, 40);
+  EXPECT_NE(message(dir / "cut.npy").find("truncated"), std::string::npos) << message(dir / "cut.npy");
+  std::ofstream(dir / "empty.npy", std::ios::binary) << "";
+  EXPECT_NE(message(dir / "empty.npy").find("not an npy"), std::string::npos) << message(dir / "empty.npy");
+}
+
+TEST(Npy, WritersReplaceTheFileWhole) {
+  const std::filesystem::path dir = test::temp_dir("npy_atomic");
+  const std::filesystem::path p = dir / "r.npy";
+  write_rays_npy(p, sample_rays());
+  {
+    // Written but not committed: the old file stays, and the temporary one goes.
+    PendingFile f = prepare_rays_npy(p, {});
+    EXPECT_EQ(raw(read_rays_npy(p)), raw(sample_rays()));
+  }
+  EXPECT_EQ(raw(read_rays_npy(p)), raw(sample_rays()));
+  size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1u);
+  prepare_rays_npy(p, {}).commit();
+  EXPECT_TRUE(read_rays_npy(p).empty());
+}

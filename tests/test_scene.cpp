@@ -1,8 +1,10 @@
 // The scene layer: file loaders (through assimp, gzip), bad-input errors, the binary cache,
 // the procedural scenes, and the shared benchmark scenes when present.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -317,6 +319,65 @@ TEST(SceneCache, LoadSceneUsesAndRefreshesTheCache) {
   EXPECT_EQ(cache_files().size(), 2u);
   // Errors are the loader's, cache or not.
   expect_error([&] { load_scene((dir / "gone.obj").string(), cache); }, {"gone.obj", "no such file"}, "missing");
+}
+
+TEST(SceneErrors, HostileFilesFailInsteadOfHanging) {
+  const fs::path dir = test::temp_dir("scene-hostile");
+  auto load = [&](const std::string& f) { return [&dir, f] { load_scene((dir / f).string()); }; };
+  // assimp's PLY reader loops forever on a header without end_header.
+  const std::string no_end = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                             "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  write_file(dir / "noend.ply", no_end);
+  expect_error(load("noend.ply"), {"noend.ply", "end_header"}, "PLY without end_header");
+  write_gzip(dir / "noend.ply.gz", no_end);
+  expect_error(load("noend.ply.gz"), {"noend.ply.gz", "end_header"}, "gzipped PLY without end_header");
+  write_file(dir / "noend_binary.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 3\n");
+  expect_error(load("noend_binary.ply"), {"end_header"}, "binary PLY without end_header");
+  // Referenced files that are FIFOs would block the import: refused like the scene itself.
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
+  write_file(dir / "m.obj", "mtllib fifo\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  expect_error(load("m.obj"), {"m.obj", "fifo", "not a regular file"}, "mtllib naming a FIFO");
+  write_file(dir / "g.gltf",
+             R"({"asset":{"version":"2.0"},"buffers":[{"uri":"fifo","byteLength":36}],)"
+             R"("bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,"componentType":5126,)"
+             R"("count":3,"type":"VEC3","max":[1,1,0],"min":[0,0,0]}],"meshes":[{"primitives":[{"attributes":)"
+             R"({"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})");
+  expect_error(load("g.gltf"), {"g.gltf", "fifo", "not a regular file"}, "glTF buffer uri naming a FIFO");
+  // A missing material library is still only a missing material.
+  write_file(dir / "nomtl.obj", "mtllib absent.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_EQ(load_scene((dir / "nomtl.obj").string()).triangles.size(), 1u);
+  // A symlink loop is reported as one, not as a missing file.
+  fs::create_symlink(dir / "loopb.obj", dir / "loopa.obj");
+  fs::create_symlink(dir / "loopa.obj", dir / "loopb.obj");
+  expect_error(load("loopa.obj"), {"loopa.obj", "symbolic link loop"}, "symlink loop");
+  const fs::path cache = dir / "cache";
+  expect_error([&] { load_scene((dir / "loopa.obj").string(), cache); }, {"symbolic link loop"}, "loop, cached");
+}
+
+TEST(SceneCache, EmptyEntriesAndUnwritableCachesFallBackToTheFile) {
+  const fs::path dir = test::temp_dir("scene-cache-hostile");
+  const fs::path cache = dir / "cache";
+  const std::string obj = (dir / "m.obj").string();
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  ASSERT_EQ(load_scene(obj, cache).triangles.size(), 2u);
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(cache)) entries.push_back(e.path());
+  ASSERT_EQ(entries.size(), 1u);
+  // A valid 32-byte entry with no triangles: a file scene never has none, so it is rebuilt.
+  write_scene_binary(Scene{}, entries[0]);
+  ASSERT_EQ(fs::file_size(entries[0]), 32u);
+  EXPECT_EQ(load_scene(obj, cache).triangles.size(), 2u);
+  EXPECT_EQ(read_scene_binary(entries[0]).triangles.size(), 2u);
+  // A cache folder that cannot be made: the parsed scene, and a warning.
+  write_file(dir / "plain", "x");
+  testing::internal::CaptureStderr();
+  Scene s;
+  EXPECT_NO_THROW(s = load_scene(obj, dir / "plain" / "cache"));
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(s.triangles.size(), 2u);
+  EXPECT_NE(err.find("raycode: warning: scene cache not written"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 }
 
 // ---- procedural scenes --------------------------------------------------------------------

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "raycode/file_io.hpp"
 #include "raycode/geom/ray.hpp"
 
 namespace raycode {
@@ -35,10 +36,16 @@ std::string npy_header_v1(std::string_view descr, bool fortran_order,
 // Parses the preamble of an in-memory file; `what` names it in error messages.
 NpyHeader parse_npy_header(std::string_view bytes, const std::string& what);
 
+// Writers replace the file whole (file_io.hpp's PendingFile): a failed write leaves the old one.
+// Readers read only regular files, and only after the header and the file size agree.
 void write_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& rays);
 std::vector<Ray> read_rays_npy(const std::filesystem::path& path);
 void write_hits_npy(const std::filesystem::path& path, const std::vector<Hit>& hits);
 std::vector<Hit> read_hits_npy(const std::filesystem::path& path);
+// The writers' first step: the complete file under a temporary name, renamed by commit(), so
+// that several outputs can all be written before any replaces its old file.
+PendingFile prepare_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& rays);
+PendingFile prepare_hits_npy(const std::filesystem::path& path, const std::vector<Hit>& hits);
 
 // In-memory forms of the above (the file functions call these).
 std::string encode_rays_npy(const std::vector<Ray>& rays);

@@ -28,7 +28,8 @@ std::vector<std::string> procedural_scene_names();
 // gzip-compressed (.gz). Throws raycode::Error with a one-line message on any bad input:
 // missing, unreadable, truncated or garbage files, NaN/inf vertices.
 // cache_dir: when non-empty, a binary cache of the triangles of file scenes is kept there,
-// keyed by path, size and modification time.
+// keyed by path, size and modification time; an entry that cannot be written is reported as a
+// warning on stderr and the parsed scene is returned.
 Scene load_scene(const std::string& spec, const std::filesystem::path& cache_dir = {});
 
 // The procedural generator alone; deterministic for the same name and size.

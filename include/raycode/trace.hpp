@@ -15,13 +15,19 @@ namespace raycode {
 struct TraceOptions {
   Method method = Method::StackDist;
   HitMode mode = HitMode::Closest;
-  uint32_t threads = 0;   // 0 = all cores
+  uint32_t threads = 0;   // 0 = all cores, else at most kMaxThreads
   uint64_t seed = 1;      // stack-random's per-ray order
 };
 
+// The largest explicit thread count: oneTBB's task arena crashes with more slots than this.
+inline constexpr uint32_t kMaxThreads = 65536;
+
+// Throws Error when `threads` exceeds kMaxThreads; `what` names the option in the message.
+void check_thread_count(uint64_t threads, const char* what = "threads");
+
 // Traces rays[i] into hits[i]. Rays that fail ray_problem (geom/ray.hpp) are misses; callers
 // that must reject them use check_rays. Throws Error for an unknown or unavailable method
-// (check_method). When counters is non-null it receives the per-ray counters (and the
+// (check_method) and for more than kMaxThreads threads. When counters is non-null it receives the per-ray counters (and the
 // counting build of the method runs instead of the plain one).
 void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
            const TraceOptions& options, std::vector<RayCounters>* counters = nullptr);

@@ -7,9 +7,10 @@
 #include <bit>
 #include <cstring>
 #include <fstream>
-#include <sstream>
+#include <algorithm>
 
 #include "raycode/core/error.hpp"
+#include "raycode/file_io.hpp"
 
 namespace raycode {
 namespace {
@@ -64,7 +65,18 @@ class LiteralParser {
   void expect(char c) {
     if (!accept(c)) fail(fmt::format("expected '{}'", c));
   }
+  // Values nest (a list in a list ...); real headers nest two or three deep, and the depth
+  // bound keeps a hostile header from overflowing the stack.
+  static constexpr int kMaxDepth = 32;
+  struct Nest {
+    explicit Nest(LiteralParser& p) : p_(p) {
+      if (++p_.depth_ > kMaxDepth) p_.fail(fmt::format("values nested more than {} deep", kMaxDepth));
+    }
+    ~Nest() { --p_.depth_; }
+    LiteralParser& p_;
+  };
   PyValue parse_value() {
+    const Nest nest(*this);
     const char c = peek();
     if (c == '\'' || c == '"') return parse_string();
     if (c == '{') return parse_dict();
@@ -129,6 +141,7 @@ class LiteralParser {
   std::string_view s_;
   const std::string& what_;
   size_t pos_ = 0;
+  int depth_ = 0;
 };
 
 // The descr in numpy's canonical repr: "'<f4'" or "[('t', '<f4'), ...]".
@@ -153,33 +166,76 @@ std::string shape_repr(const std::vector<uint64_t>& shape) {
   return s + ")";
 }
 
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open file", path.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(fmt::format("{}: read error", path.string()));
-  return std::move(ss).str();
-}
-
-void write_file(const std::filesystem::path& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(fmt::format("{}: cannot create file", path.string()));
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw Error(fmt::format("{}: write error", path.string()));
-}
-
 // The element data of a decoded file after checking the size: exactly count * elem bytes.
-std::string_view checked_data(std::string_view bytes, const NpyHeader& h, uint64_t count,
-                              size_t elem, const std::string& what) {
-  const uint64_t have = bytes.size() - h.data_offset;
+void check_data_size(uint64_t have, uint64_t count, size_t elem, const std::string& what) {
   if (count > have / elem || have < count * elem)
     throw Error(fmt::format("{}: truncated npy data ({} bytes for {} elements of {} bytes)", what,
                             have, count, elem));
   if (have != count * elem)
     throw Error(fmt::format("{}: npy file has {} bytes after the data", what, have - count * elem));
+}
+
+std::string_view checked_data(std::string_view bytes, const NpyHeader& h, uint64_t count,
+                              size_t elem, const std::string& what) {
+  check_data_size(bytes.size() - h.data_offset, count, elem, what);
   return bytes.substr(h.data_offset, count * elem);
+}
+
+// The element counts the headers of the two files allow (their checks, in one place each).
+uint64_t rays_count(const NpyHeader& h, const std::string& what) {
+  if (h.descr != kRaysDescr)
+    throw Error(fmt::format("{}: rays must have dtype float32 ('<f4'), not {}", what, h.descr));
+  if (h.shape.size() != 2 || h.shape[1] != 8)
+    throw Error(fmt::format("{}: rays must have shape (N, 8), not {}", what, shape_repr(h.shape)));
+  if (h.fortran_order)
+    throw Error(fmt::format("{}: rays must be in C order, not Fortran order", what));
+  return h.shape[0];
+}
+
+uint64_t hits_count(const NpyHeader& h, const std::string& what) {
+  if (h.descr != kHitsDescr)
+    throw Error(fmt::format("{}: hits must have dtype {}, not {}", what, kHitsDescr, h.descr));
+  if (h.shape.size() != 1)
+    throw Error(fmt::format("{}: hits must have shape (N,), not {}", what, shape_repr(h.shape)));
+  // A one-dimensional array is the same in either order.
+  return h.shape[0];
+}
+
+// Reads a .npy file in two steps: the preamble, then (once the header says how many elements
+// and the file size agrees) the data straight into the array. Nothing is read from a file that
+// is not regular (/dev/zero would never end) and nothing beyond what the header promises.
+template <class T>
+std::vector<T> read_npy_file(const std::filesystem::path& path,
+                             uint64_t (*count_of)(const NpyHeader&, const std::string&)) {
+  const std::string what = path.string();
+  const uint64_t file_bytes = check_input_file(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open file", what));
+  auto read_at = [&](std::string& buf, uint64_t from, uint64_t n) {
+    buf.resize(size_t(n));
+    in.seekg(std::streamoff(from));
+    in.read(buf.data(), std::streamsize(n));
+    if (uint64_t(in.gcount()) != n) throw Error(fmt::format("{}: read error", what));
+  };
+  // Magic, version and the header length first (a v2/v3 length has 4 bytes), then the header.
+  std::string pre;
+  read_at(pre, 0, std::min<uint64_t>(file_bytes, kMagicLen + 2 + 4));
+  uint64_t header_end = pre.size();
+  if (pre.size() >= kMagicLen + 2 + 2 && pre.compare(0, kMagicLen, kMagic, kMagicLen) == 0) {
+    const size_t len_bytes = uint8_t(pre[6]) == 1 ? 2 : 4;
+    uint64_t hlen = 0;
+    for (size_t k = 0; k < len_bytes && 8 + k < pre.size(); ++k) hlen |= uint64_t(uint8_t(pre[8 + k])) << (8 * k);
+    header_end = std::min<uint64_t>(file_bytes, kMagicLen + 2 + len_bytes + hlen);
+  }
+  read_at(pre, 0, header_end);
+  const NpyHeader h = parse_npy_header(pre, what);
+  const uint64_t count = count_of(h, what);
+  check_data_size(file_bytes - h.data_offset, count, sizeof(T), what);
+  std::vector<T> out(static_cast<size_t>(count));
+  in.seekg(std::streamoff(h.data_offset));
+  in.read(reinterpret_cast<char*>(out.data()), std::streamsize(count * sizeof(T)));
+  if (uint64_t(in.gcount()) != count * sizeof(T)) throw Error(fmt::format("{}: read error", what));
+  return out;
 }
 
 }  // namespace
@@ -256,13 +312,7 @@ std::string encode_rays_npy(const std::vector<Ray>& rays) {
 
 std::vector<Ray> decode_rays_npy(std::string_view bytes, const std::string& what) {
   const NpyHeader h = parse_npy_header(bytes, what);
-  if (h.descr != kRaysDescr)
-    throw Error(fmt::format("{}: rays must have dtype float32 ('<f4'), not {}", what, h.descr));
-  if (h.shape.size() != 2 || h.shape[1] != 8)
-    throw Error(fmt::format("{}: rays must have shape (N, 8), not {}", what, shape_repr(h.shape)));
-  if (h.fortran_order)
-    throw Error(fmt::format("{}: rays must be in C order, not Fortran order", what));
-  const std::string_view data = checked_data(bytes, h, h.shape[0], sizeof(Ray), what);
+  const std::string_view data = checked_data(bytes, h, rays_count(h, what), sizeof(Ray), what);
   std::vector<Ray> rays(h.shape[0]);
   if (!data.empty()) std::memcpy(rays.data(), data.data(), data.size());
   return rays;
@@ -276,28 +326,29 @@ std::string encode_hits_npy(const std::vector<Hit>& hits) {
 
 std::vector<Hit> decode_hits_npy(std::string_view bytes, const std::string& what) {
   const NpyHeader h = parse_npy_header(bytes, what);
-  if (h.descr != kHitsDescr)
-    throw Error(fmt::format("{}: hits must have dtype {}, not {}", what, kHitsDescr, h.descr));
-  if (h.shape.size() != 1)
-    throw Error(fmt::format("{}: hits must have shape (N,), not {}", what, shape_repr(h.shape)));
-  // A one-dimensional array is the same in either order.
-  const std::string_view data = checked_data(bytes, h, h.shape[0], sizeof(Hit), what);
+  const std::string_view data = checked_data(bytes, h, hits_count(h, what), sizeof(Hit), what);
   std::vector<Hit> hits(h.shape[0]);
   if (!data.empty()) std::memcpy(hits.data(), data.data(), data.size());
   return hits;
 }
 
+// Both files are written next to the target and renamed into place (write_file_atomic).
+
 void write_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& rays) {
-  write_file(path, encode_rays_npy(rays));
+  prepare_rays_npy(path, rays).commit();
 }
-std::vector<Ray> read_rays_npy(const std::filesystem::path& path) {
-  return decode_rays_npy(read_file(path), path.string());
+PendingFile prepare_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& rays) {
+  const std::string head = npy_header_v1(kRaysDescr, false, {rays.size(), 8});
+  return PendingFile(path, {head, {reinterpret_cast<const char*>(rays.data()), rays.size() * sizeof(Ray)}});
 }
+std::vector<Ray> read_rays_npy(const std::filesystem::path& path) { return read_npy_file<Ray>(path, rays_count); }
 void write_hits_npy(const std::filesystem::path& path, const std::vector<Hit>& hits) {
-  write_file(path, encode_hits_npy(hits));
+  prepare_hits_npy(path, hits).commit();
 }
-std::vector<Hit> read_hits_npy(const std::filesystem::path& path) {
-  return decode_hits_npy(read_file(path), path.string());
+PendingFile prepare_hits_npy(const std::filesystem::path& path, const std::vector<Hit>& hits) {
+  const std::string head = npy_header_v1(kHitsDescr, false, {hits.size()});
+  return PendingFile(path, {head, {reinterpret_cast<const char*>(hits.data()), hits.size() * sizeof(Hit)}});
 }
+std::vector<Hit> read_hits_npy(const std::filesystem::path& path) { return read_npy_file<Hit>(path, hits_count); }
 
 }  // namespace raycode

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "raycode/core/error.hpp"
 #include "raycode/core/rng.hpp"
@@ -69,10 +70,15 @@ void check_size(uint32_t width, uint32_t height, uint32_t spp) {
 }
 
 Vec3f checked_unit(Vec3f d, const char* what) {
-  const float len = length(d);
-  if (!is_finite(d) || !(len > 0.f) || !std::isfinite(len))
-    throw Error(fmt::format("rays: {} must be a finite non-zero vector", what));
-  return d / len;
+  const float m = is_finite(d) ? max_abs(d) : 0.f;
+  if (!(m > 0.f)) throw Error(fmt::format("rays: {} must be a finite non-zero vector", what));
+  // The squared length of a finite non-zero vector can overflow (1e20) or underflow (1e-30) in
+  // float; such a vector is scaled to a largest component of 1 first. Others take the plain
+  // division, so that the ray sets of ordinary cameras do not change by a rounding.
+  const float sq = dot(d, d);
+  if (sq >= std::numeric_limits<float>::min() && std::isfinite(sq)) return d / std::sqrt(sq);
+  const Vec3f s = d / m;
+  return s / length(s);
 }
 
 std::vector<Ray> dir_rays(const Box3f& b, Vec3f dir, uint32_t w, uint32_t h) {

@@ -10,16 +10,14 @@
 // Reading checks magic, version, the file size against n and the checksum, so a truncated
 // or corrupted file is an Error, never a wrong scene. Writing goes to a temporary file in the
 // same folder and is renamed into place, so readers never see a half-written file.
-#include <atomic>
 #include <bit>
 #include <cstdio>
 #include <cstring>
 #include <fmt/format.h>
 #include <fstream>
-#include <system_error>
-#include <unistd.h>
 
 #include "raycode/core/error.hpp"
+#include "raycode/file_io.hpp"
 #include "scene_detail.hpp"
 
 namespace raycode {
@@ -83,29 +81,8 @@ void write_scene_binary(const Scene& scene, const fs::path& path) {
   const size_t payload = scene.triangles.size() * sizeof(Triangle);
   h.checksum = detail::fnv1a64(scene.triangles.data(), payload);
 
-  static std::atomic<uint64_t> counter{0};
-  fs::path tmp = path;
-  tmp += fmt::format(".tmp-{}-{}", ::getpid(), counter++);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(fmt::format("{}: cannot write: {}", tmp.string(), std::strerror(errno)));
-    out.write(reinterpret_cast<const char*>(&h), sizeof h);
-    out.write(reinterpret_cast<const char*>(scene.triangles.data()), std::streamsize(payload));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(fmt::format("{}: write failed (disk full?)", tmp.string()));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw Error(fmt::format("{}: cannot rename into place: {}", path.string(), ec.message()));
-  }
+  write_file_atomic(path, {std::string_view(reinterpret_cast<const char*>(&h), sizeof h),
+                           std::string_view(reinterpret_cast<const char*>(scene.triangles.data()), payload)});
 }
 
 Scene read_scene_binary(const fs::path& path) {

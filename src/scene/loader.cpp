@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -15,6 +16,7 @@
 #include <system_error>
 
 #include "raycode/core/error.hpp"
+#include "raycode/file_io.hpp"
 #include "scene_detail.hpp"
 
 namespace raycode::detail {
@@ -90,6 +92,38 @@ void check_text(const std::string& name, const char* data, size_t size, const st
     throw Error(fmt::format("{}: garbage content (binary data in a text .obj file)", name));
 }
 
+// assimp's PLY reader loops forever on a header without "end_header", so the header is checked
+// here: a file that starts like PLY must end its header within the first MiB (headers are a
+// few hundred bytes; a longer one is a broken file).
+void check_ply_header(const std::string& name, const char* data, size_t size, const std::string& ext) {
+  if (ext != "ply" || size < 3 || std::memcmp(data, "ply", 3) != 0) return;
+  const std::string_view head(data, std::min<size_t>(size, size_t(1) << 20));
+  if (head.find("end_header") == std::string_view::npos)
+    throw Error(fmt::format("{}: PLY header without end_header (truncated or corrupted file)", name));
+}
+
+// assimp opens the files a scene refers to (OBJ mtllib, glTF buffer uris, ...) by name; a FIFO
+// or device there would block the import or never end. This IO system refuses every file that
+// is not regular and remembers the first, so the load fails naming it.
+class RegularFilesOnly : public Assimp::DefaultIOSystem {
+ public:
+  bool Exists(const char* file) const override { return allowed(file) && DefaultIOSystem::Exists(file); }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    return allowed(file) ? DefaultIOSystem::Open(file, mode) : nullptr;
+  }
+  const std::string& refused() const { return refused_; }
+
+ private:
+  bool allowed(const char* file) const {
+    std::error_code ec;
+    const fs::file_status st = fs::status(file, ec);
+    if (!fs::exists(st) || fs::is_regular_file(st)) return true;  // missing: assimp says so
+    if (refused_.empty()) refused_ = file;
+    return false;
+  }
+  mutable std::string refused_;
+};
+
 bool is_identity(const aiMatrix4x4& m) {
   const float id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   const float* p = &m.a1;
@@ -157,12 +191,7 @@ void validate_raw(const aiScene* scene, const std::string& name) {
 
 std::vector<Triangle> load_file_triangles(const fs::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (ec || !fs::exists(st)) throw Error(fmt::format("{}: no such file", name));
-  if (!fs::is_regular_file(st)) throw Error(fmt::format("{}: not a regular file", name));
-  const uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw Error(fmt::format("{}: cannot read: {}", name, ec.message()));
+  const uint64_t size = check_input_file(path);
   if (size == 0) throw Error(fmt::format("{}: empty file", name));
 
   const bool gz = extension_of(path) == "gz";
@@ -172,25 +201,34 @@ std::vector<Triangle> load_file_triangles(const fs::path& path) {
 
   Assimp::Importer importer;  // no DefaultLogger is created, so assimp stays silent
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
+  auto* io = new RegularFilesOnly;  // owned by the importer
+  importer.SetIOHandler(io);
+  auto check_refused = [&] {
+    if (!io->refused().empty())
+      throw Error(fmt::format("{}: refers to {}, which is not a regular file", name, io->refused()));
+  };
   const unsigned flags = 0;  // post-processing comes after validate_raw()
   const aiScene* scene = nullptr;
   if (gz) {
     const std::vector<char> bytes = read_gzip(path);
     check_text(name, bytes.data(), bytes.size(), ext);
+    check_ply_header(name, bytes.data(), bytes.size(), ext);
     scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str());
   } else {
     {
       // Open it ourselves first: assimp's "unable to open" does not say why.
       std::ifstream in(path, std::ios::binary);
       if (!in) throw Error(fmt::format("{}: cannot read: {}", name, std::strerror(errno)));
-      if (ext == "obj") {
-        std::vector<char> head(size_t(std::min<uintmax_t>(size, uintmax_t(1) << 20)));
+      if (ext == "obj" || ext == "ply") {
+        std::vector<char> head(size_t(std::min<uint64_t>(size, uint64_t(1) << 20)));
         in.read(head.data(), std::streamsize(head.size()));
         check_text(name, head.data(), size_t(in.gcount()), ext);
+        check_ply_header(name, head.data(), size_t(in.gcount()), ext);
       }
     }
     scene = importer.ReadFile(name, flags);
   }
+  check_refused();
   if (!scene) throw Error(fmt::format("{}: cannot parse as .{}: {}", name, ext, one_line(importer.GetErrorString())));
   // Importers can hand back broken meshes from broken files (a cut-off binary PLY gives
   // out-of-range indices that crash aiProcess_Triangulate), so the raw import is checked

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <system_error>
 
 #include "raycode/core/error.hpp"
@@ -73,6 +74,8 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
   if (fs::is_regular_file(cached, ec)) {
     try {
       Scene c = read_scene_binary(cached);
+      // The loader never gives a file scene without triangles, so such an entry is not its.
+      if (c.triangles.empty()) throw Error("empty cache entry");
       c.name = spec;
       check_scene(c);
       return c;
@@ -82,9 +85,15 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
   }
   s.triangles = detail::load_file_triangles(path);
   check_scene(s);
-  fs::create_directories(cache_dir, ec);
-  if (ec) throw Error(fmt::format("{}: cannot create the cache folder: {}", cache_dir.string(), ec.message()));
-  write_scene_binary(s, cached);
+  // The scene is good without its cache entry: a cache that cannot be written costs the next
+  // load time, not this one its result.
+  try {
+    fs::create_directories(cache_dir, ec);
+    if (ec) throw Error(fmt::format("{}: cannot create the cache folder: {}", cache_dir.string(), ec.message()));
+    write_scene_binary(s, cached);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "raycode: warning: scene cache not written: %s\n", e.what());
+  }
   return s;
 }
 

@@ -63,10 +63,16 @@ void trace_mode(Method m, const TraceViews& v, std::span<const Ray> rays, std::s
 
 }  // namespace
 
+void check_thread_count(uint64_t threads, const char* what) {
+  if (threads > kMaxThreads)
+    throw Error(fmt::format("{}: {} threads is more than the maximum of {}", what, threads, kMaxThreads));
+}
+
 void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
            const TraceOptions& options, std::vector<RayCounters>* counters) {
   if (hits.size() != rays.size()) throw Error("trace: hits and rays differ in length");
   check_method(accel, options.method);
+  check_thread_count(options.threads);
   const TraceViews v = make_trace_views(accel, options.seed);
   if (options.mode == HitMode::Closest)
     trace_mode<ClosestHit>(options.method, v, rays, hits, options.threads, counters);
@@ -77,6 +83,7 @@ void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
 std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> rays,
                                     std::span<const Hit> hits, uint32_t threads) {
   if (hits.size() != rays.size()) throw Error("oracle: hits and rays differ in length");
+  check_thread_count(threads);
   std::vector<uint32_t> out(rays.size(), 0);
   const Bvh32View bvh = accel.bvh32_view();
   parallel_over(rays.size(), threads, [&](size_t b, size_t e) {
