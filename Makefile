@@ -6,7 +6,7 @@ PACKAGES := $(shell grep -v '^\#' scripts/debian-packages.txt)
 VENV     := .venv
 PY       := $(VENV)/bin/python
 
-.PHONY: all deps venv configure build test demo bench clean format
+.PHONY: all deps venv configure build test test-sanitize demo bench clean format
 
 all: build
 
@@ -36,6 +36,16 @@ build: configure
 test: build venv
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	RAYCODE_BIN=$(BUILD)/bin/raycode $(PY) -m pytest -q tests/python
+
+# The CTest suite under ASan + UBSan (the debug preset): any report fails its test. No
+# benchmarks (nothing runs them here, and they double the sanitized build).
+SAN_BUILD := build/debug
+SAN_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
+             UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+test-sanitize: | deps
+	cmake --preset debug -DRAYCODE_BENCH=OFF
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	$(SAN_ENV) ctest --test-dir $(SAN_BUILD) --output-on-failure -j $(JOBS)
 
 demo: build
 	./scripts/demo.sh $(BUILD)/bin/raycode out/demo

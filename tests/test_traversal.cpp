@@ -1,6 +1,9 @@
 // Every builder × method against brute on the adversarial scene set, closest and any-hit.
 #include <gtest/gtest.h>
 
+#include <oneapi/tbb/task_arena.h>
+#include <thread>
+
 #include "raycode/raygen.hpp"
 #include "raycode/trace.hpp"
 #include "support.hpp"
@@ -20,6 +23,50 @@ TEST(Traversal, EveryBuilderAndMethodMatchesBrute) {
                     0u);
     }
   }
+}
+
+// One Accel traced by many threads at once gives each thread the hits of a lone trace. Each
+// trace is single-threaded (no oneTBB, whose uninstrumented library hides its synchronization
+// from ThreadSanitizer), so a TSan build checks the sharing of the Accel itself.
+TEST(Traversal, OneAccelTracedFromManyThreadsAtOnce) {
+  const Scene* soup = nullptr;
+  const auto scenes = test::adversarial_scenes();
+  for (const auto& s : scenes)
+    if (s.name == "soup") soup = &s.scene;
+  ASSERT_NE(soup, nullptr);
+  const Scene& scene = *soup;
+  const std::vector<Ray> rays = test::test_rays(scene, 2000);
+  // Built in a one-thread arena too: no oneTBB worker writes what the threads below read.
+  Accel accel;
+  tbb::task_arena(1).execute([&] { accel = build_accel(scene, Builder::Sah); });
+  const std::vector<Method> methods = all_methods();
+  std::vector<std::vector<Hit>> expected(methods.size(), std::vector<Hit>(rays.size()));
+  for (size_t m = 0; m < methods.size(); ++m)
+    trace(accel, rays, expected[m], {.method = methods[m], .threads = 1});
+  size_t hits = 0;
+  for (const Hit& h : expected[0]) hits += h.is_hit();
+  ASSERT_GT(hits, rays.size() / 10);
+  constexpr int kThreads = 8;
+  std::vector<std::vector<std::vector<Hit>>> got(kThreads);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < kThreads; ++t)
+    pool.emplace_back([&, t] {
+      got[t].assign(methods.size(), std::vector<Hit>(rays.size()));
+      // Each thread starts at a different method, so different traversals run side by side.
+      for (size_t j = 0; j < methods.size(); ++j) {
+        const size_t m = (j + size_t(t)) % methods.size();
+        trace(accel, rays, got[t][m], {.method = methods[m], .threads = 1});
+      }
+    });
+  for (std::thread& th : pool) th.join();
+  for (int t = 0; t < kThreads; ++t)
+    for (size_t m = 0; m < methods.size(); ++m)
+      for (size_t i = 0; i < rays.size(); ++i) {
+        const Hit& a = got[t][m][i];
+        const Hit& b = expected[m][i];
+        ASSERT_TRUE(a.is_hit() == b.is_hit() && (!a.is_hit() || (a.t == b.t && a.prim == b.prim)))
+            << "thread " << t << " method " << method_id(methods[m]) << " ray " << i;
+      }
 }
 
 // Every traversal finds the hits stack-dist finds (which agree with Embree: tests/test_embree.cpp): the same t,

@@ -53,7 +53,9 @@ PendingFile::PendingFile(fs::path path, std::initializer_list<std::string_view> 
     throw Error(fmt::format("{}: cannot write: {}", path_.string(), why));
   }
   bool ok = true;
-  for (std::string_view p : pieces) ok = ok && std::fwrite(p.data(), 1, p.size(), f) == p.size();
+  // An empty piece may have a null data(), which fwrite must not be given.
+  for (std::string_view p : pieces)
+    ok = ok && (p.empty() || std::fwrite(p.data(), 1, p.size(), f) == p.size());
   const int err = ok ? 0 : errno;
   ok = (std::fclose(f) == 0) && ok;
   if (!ok) {
