@@ -202,4 +202,6 @@ std::filesystem::path temp_dir(const std::string& name) {
   return p;
 }
 
+Camera sponza_camera() { return {{-14.f, 3.f, 0.f}, {0.f, 4.5f, 0.f}, {0.f, 1.f, 0.f}, 65.f}; }
+
 }  // namespace raycode::test

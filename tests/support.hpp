@@ -8,6 +8,7 @@
 #include "raycode/accel.hpp"
 #include "raycode/geom/ray.hpp"
 #include "raycode/method.hpp"
+#include "raycode/raygen.hpp"
 #include "raycode/scene.hpp"
 
 namespace raycode::test {
@@ -35,6 +36,9 @@ size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays,
                           const std::vector<Hit>& brute, Method method, HitMode mode,
                           const std::string& context);
 std::vector<Hit> brute_hits(const Accel& accel, const std::vector<Ray>& rays);
+
+// The camera of every Sponza figure and test: eye (-14, 3, 0), at (0, 4.5, 0), fov 65.
+Camera sponza_camera();
 
 // A file of the optional benchmark scene folder beside the checkout (RAYCODE_SHARED_SCENES,
 // default ../shared/scenes), or an empty path when the folder or file is absent.

@@ -295,7 +295,7 @@ TEST(DistTrail, AgreesWithStackDistOnSponza) {
     std::vector<uint32_t> from_rc;
     make_raycode_layout(accel.tree, MaskPolicy::Geo, &from_rc);
     RayGenOptions o;
-    o.camera = Camera{{-14.f, 3.f, 0.f}, {0.f, 4.5f, 0.f}, {0.f, 1.f, 0.f}, 65.f};
+    o.camera = test::sponza_camera();
     o.width = 320;
     o.height = 240;
     o.seed = 3;
@@ -415,7 +415,8 @@ TEST(DistTrail, UsesAllSixtyFourLevels) {
 
 TEST(DistTrail, DeeperThanSixtyFourLevelsIsAClearError) {
   // 65 levels: the builders never make it (they stop at kMaxDepth) and validate() rejects it;
-  // an accel assembled by hand from it is refused by trace() for dist-trail, naming the limit.
+  // an accel assembled by hand from it is refused by trace() for every traversal, naming the
+  // limit.
   const BinaryTree t = make_shape("caterpillar", 1000, kMaxDepth + 1);
   ASSERT_EQ(compute_tree_stats(t, std::vector<Triangle>(1)).depth, kMaxDepth + 1);
   EXPECT_THROW(validate(t, 1), Error);
@@ -423,7 +424,9 @@ TEST(DistTrail, DeeperThanSixtyFourLevelsIsAClearError) {
   EXPECT_THROW(validate(a.raycode_geo, 1), Error);
   std::vector<Ray> rays = octant_rays();
   std::vector<Hit> hits(rays.size());
-  for (Method m : {Method::DistTrail, Method::DistTrailShort, Method::RaycodeTrail}) {
+  for (Method m : all_methods()) {
+    // The hand-made accel has the standard and the geo layouts: every method on those.
+    if (layout_of(m) != Layout::Bvh32 && layout_of(m) != Layout::RaycodeGeo) continue;
     try {
       trace(a, rays, hits, {.method = m, .threads = 1});
       ADD_FAILURE() << "a 65-level tree was accepted by " << method_id(m);

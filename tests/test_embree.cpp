@@ -16,9 +16,6 @@ using namespace raycode;
 
 namespace {
 
-// The camera of the benchmark figures (scripts/figures.sh): inside Sponza, along the nave.
-Camera sponza_camera() { return {{-14.f, 3.f, 0.f}, {0.f, 4.5f, 0.f}, {0.f, 1.f, 0.f}, 65.f}; }
-
 struct Disagreement {
   size_t hit_miss = 0, t_far = 0;  // unexplained by rounding (below)
   size_t ill_conditioned = 0;      // t differs beyond 1e-4 but both are within rounding of exact
@@ -98,7 +95,7 @@ TEST(Embree, AgreesOnSponza) {
   const peer::EmbreeScene embree(scene);
 
   RayGenOptions o;
-  o.camera = sponza_camera();
+  o.camera = test::sponza_camera();
   o.width = 640;
   o.height = 480;
   o.seed = 3;

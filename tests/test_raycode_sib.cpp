@@ -426,7 +426,7 @@ TEST(RayCodeSibTraversal, AgreesOnSponza) {
   for (Builder b : {Builder::Sah, Builder::Sbvh}) {
     const Accel accel = build_accel(scene, b);
     RayGenOptions o;
-    o.camera = {{-14.f, 3.f, 0.f}, {0.f, 4.5f, 0.f}, {0.f, 1.f, 0.f}, 65.f};
+    o.camera = test::sponza_camera();
     o.width = 320;
     o.height = 240;
     o.seed = 3;

@@ -62,8 +62,8 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
 // What trace() and gpu_trace() check before anything else, so that both devices fail alike:
 // throws Error for a value outside the method table (throw_unknown_method) and for a method
 // whose layout the accel lacks while its tree is not empty ("method 'skip-fixed' is
-// unavailable: the accel has no skip-fixed layout"), and for the trail methods (raycode-trail,
-// dist-trail, dist-trail-short) on a tree of more than kMaxDepth (64) levels by stats.depth.
+// unavailable: the accel has no skip-fixed layout"), and for every method but brute on a tree
+// of more than kMaxDepth (64) levels by stats.depth.
 // raycode-sib on an accel whose tree is past that layout's limits names the limit
 // (raycode_sib_unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
 // limit of 8388608 (23-bit first reference)".

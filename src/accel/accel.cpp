@@ -87,13 +87,11 @@ void check_method(const Accel& accel, Method m) {
   if (l != Layout::None && !accel.tree.empty() && layout_size(accel, l) == 0)
     throw Error(fmt::format("method '{}' is unavailable: the accel has no {} layout", method_id(m),
                             layout_id(l)));
-  // The trail methods keep one bit per level in 64-bit registers (build_accel's validate()
-  // already bounds the depth; this catches an accel assembled by hand with its stats).
-  const bool level_bits =
-      m == Method::RaycodeTrail || m == Method::DistTrail || m == Method::DistTrailShort;
-  if (level_bits && accel.stats.depth > kMaxDepth)
-    throw Error(fmt::format("method '{}' supports trees of at most {} levels (one bit per level "
-                            "in 64-bit registers); this tree has {}",
+  // Every traversal keeps per-level state of kMaxDepth entries: the stacks hold kMaxDepth
+  // entries, the trail methods one bit per level in 64-bit registers. build_accel's validate()
+  // already bounds the depth; this catches an accel assembled by hand with its stats.
+  if (l != Layout::None && accel.stats.depth > kMaxDepth)
+    throw Error(fmt::format("method '{}' supports trees of at most {} levels; this tree has {}",
                             method_id(m), kMaxDepth, accel.stats.depth));
 }
 
