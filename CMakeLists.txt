@@ -12,6 +12,7 @@ endif()
 option(RAYCODE_NATIVE "Compile for the host CPU (-march=native)" ON)
 option(RAYCODE_TESTS "Build the tests" ON)
 option(RAYCODE_BENCH "Build the Google Benchmark suite" ON)
+option(RAYCODE_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; everything instrumented for ASan + UBSan)" OFF)
 set(RAYCODE_CUDA "AUTO" CACHE STRING "Build the CUDA kernels: AUTO (when nvcc is found), ON, OFF")
 set_property(CACHE RAYCODE_CUDA PROPERTY STRINGS AUTO ON OFF)
 set(RAYCODE_EMBREE "AUTO" CACHE STRING "Build the Embree 3 comparison peer: AUTO (when found), ON, OFF")
@@ -28,6 +29,16 @@ find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+if(RAYCODE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RAYCODE_FUZZ needs clang (libFuzzer): configure with the fuzz preset")
+  endif()
+  # Every target gets the coverage instrumentation and the sanitizers; only the harnesses link
+  # libFuzzer's main (-fsanitize=fuzzer below). A UB report aborts, so the fuzzer counts it.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(RAYCODE_NATIVE)
   add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-march=native>)
 endif()
@@ -41,6 +52,10 @@ target_include_directories(raycode PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOUR
 target_include_directories(raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/cuda)
 target_link_libraries(raycode PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                       PRIVATE assimp::assimp ZLIB::ZLIB)
+# No contraction of a*b - c*d into an FMA, in the library and in every user of its headers: the
+# watertight test's edge functions are antisymmetric only when both products round alike, and
+# the CUDA kernels (--fmad=false below) compute bit for bit what the CPU does.
+target_compile_options(raycode PUBLIC $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
 
 # --- CUDA kernels (cuda/ holds thin __global__ wrappers around the shared headers) --------
 set(RAYCODE_HAVE_CUDA OFF)
@@ -99,10 +114,30 @@ endif()
 message(STATUS "raycode: Embree 3 peer ${RAYCODE_HAVE_EMBREE} (RAYCODE_EMBREE=${RAYCODE_EMBREE})")
 
 # --- the command-line tool ------------------------------------------------------------------
+# Everything but main() is a library, so that the CLI fuzz harness parses with the same app.
 file(GLOB RAYCODE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(raycode_cli ${RAYCODE_CLI_SOURCES})
+list(REMOVE_ITEM RAYCODE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+add_library(raycode_cli_app STATIC ${RAYCODE_CLI_SOURCES})
+target_include_directories(raycode_cli_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(raycode_cli_app PUBLIC raycode raycode_embree CLI11::CLI11)
+add_executable(raycode_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 set_target_properties(raycode_cli PROPERTIES OUTPUT_NAME raycode RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(raycode_cli PRIVATE raycode raycode_embree CLI11::CLI11)
+target_link_libraries(raycode_cli PRIVATE raycode_cli_app)
+
+# --- libFuzzer harnesses: one executable per fuzz/fuzz_*.cpp (docs/testing.md) ---------------
+if(RAYCODE_FUZZ)
+  file(GLOB RAYCODE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  add_custom_target(fuzzers)
+  foreach(src ${RAYCODE_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+    target_link_libraries(${name} PRIVATE raycode_cli_app)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(fuzzers ${name})
+  endforeach()
+endif()
 
 # --- benchmarks -----------------------------------------------------------------------------
 if(RAYCODE_BENCH)
@@ -134,6 +169,12 @@ if(RAYCODE_TESTS)
     add_dependencies(${name} raycode_cli)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endforeach()
+  # ThreadSanitizer builds: the ITT collector that shows oneTBB's synchronization to TSan (its
+  # header says how; `make test-tsan` loads it into the tests).
+  if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread")
+    add_library(raycode_tbb_itt_to_tsan SHARED ${CMAKE_CURRENT_SOURCE_DIR}/tests/tsan/tbb_itt_to_tsan.cpp)
+    set_target_properties(raycode_tbb_itt_to_tsan PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  endif()
   # The C++ example of the README, compiled and run as a test.
   add_executable(readme_example ${CMAKE_CURRENT_SOURCE_DIR}/tests/readme_example.cpp)
   target_link_libraries(readme_example PRIVATE raycode)

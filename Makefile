@@ -6,7 +6,7 @@ PACKAGES := $(shell grep -v '^\#' scripts/debian-packages.txt)
 VENV     := .venv
 PY       := $(VENV)/bin/python
 
-.PHONY: all deps venv configure build test test-sanitize demo bench clean format
+.PHONY: all deps venv configure build test test-sanitize test-tsan fuzz-smoke demo bench clean format
 
 all: build
 
@@ -46,6 +46,34 @@ test-sanitize: | deps
 	cmake --preset debug -DRAYCODE_BENCH=OFF
 	cmake --build $(SAN_BUILD) -j $(JOBS)
 	$(SAN_ENV) ctest --test-dir $(SAN_BUILD) --output-on-failure -j $(JOBS)
+
+# The multi-threaded tests under ThreadSanitizer (the tsan preset): parallel builds at 1, 2 and
+# all threads, and one Accel built in parallel and traced from many threads at once. oneTBB's
+# synchronization reaches TSan through the ITT collector of tests/tsan/; any report fails.
+TSAN_BUILD ?= build/tsan
+TSAN_TARGETS := test_build test_sbvh test_traversal test_stackless raycode_tbb_itt_to_tsan
+TSAN_TESTS := ^(Build[.](EveryBuilderValidOnAdversarialScenes|EpoMatchesBruteForce|SahDeterministicAcrossThreadCounts|SahConfigRespected)|Sbvh[.](SameTreeWhateverTheThreadCount|BigTrianglesAmongSmallOnes)|Traversal[.]OneAccelTracedFromManyThreadsAtOnce|StacklessTraversal[.]StackRandomIsReproduciblePerSeed)$$
+TSAN_ENV := INTEL_LIBITTNOTIFY64=$(abspath $(TSAN_BUILD))/lib/libraycode_tbb_itt_to_tsan.so INTEL_ITTNOTIFY_GROUPS=sync \
+            TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(abspath tests/tsan/suppressions.txt)
+test-tsan: | deps
+	cmake --preset tsan -B $(TSAN_BUILD) $(TSAN_CMAKE_ARGS)
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
+	$(TSAN_ENV) ctest --test-dir $(TSAN_BUILD) --output-on-failure -j $(JOBS) -R '$(TSAN_TESTS)'
+
+# Every libFuzzer harness of fuzz/ for FUZZ_SECONDS each (clang, ASan + UBSan; the fuzz preset):
+# any crash, leak or sanitizer report fails. docs/testing.md says how to fuzz for longer.
+FUZZ_BUILD   := build/fuzz
+FUZZ_SECONDS ?= 30
+FUZZERS      := $(basename $(notdir $(wildcard fuzz/fuzz_*.cpp)))
+fuzz-smoke: | deps
+	cmake --preset fuzz
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzzers
+	@for f in $(FUZZERS); do \
+	  echo "== $$f ($(FUZZ_SECONDS) s)"; \
+	  FUZZ_BUILD=$(FUZZ_BUILD) scripts/fuzz.sh $$f -max_total_time=$(FUZZ_SECONDS) 2>$(FUZZ_BUILD)/$$f.log \
+	    || { tail -n 60 $(FUZZ_BUILD)/$$f.log; echo "fuzz-smoke: $$f failed (log $(FUZZ_BUILD)/$$f.log)"; exit 1; }; \
+	  grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss_mb)' $(FUZZ_BUILD)/$$f.log || true; \
+	done
 
 demo: build
 	./scripts/demo.sh $(BUILD)/bin/raycode out/demo

@@ -49,7 +49,11 @@ int run_bench(const BenchArgs& a) {
   for (uint32_t t : parse_threads_list(a.threads_list)) threads.push_back(resolve_threads(t));
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const Scene scene = load_scene_cli(a.scene);
-  const Accel accel = build_accel_cli(scene, builder);
+  // The layouts of the methods run, and the standard one for the oracle and the secondary rays.
+  std::vector<Method> layouts_for = methods;
+  layouts_for.push_back(Method::StackDist);
+  const Accel accel = build_accel_cli(scene, builder, layouts_for);
+  for (Method m : methods) check_method(accel, m);  // an unavailable method before any tracing
 #if RAYCODE_HAVE_EMBREE
   std::unique_ptr<peer::EmbreeScene> embree;
   if (!a.no_embree) {

@@ -79,7 +79,7 @@ int run_info(const InfoArgs& a) {
              "depth", "refs", "SAH cost", a.epo ? fmt::format(" {:>9}", "EPO") : "");
   std::vector<std::pair<Builder, Accel>> accels;
   for (Builder bd : builders) {
-    Accel acc = build_accel_cli(scene, bd, a.epo);
+    Accel acc = build_accel_cli(scene, bd, all_methods(), a.epo);
     const TreeStats& s = acc.stats;
     fmt::print("{:<8} {:>10.1f} {:>9} {:>9} {:>6} {:>9} {:>10.3f}{}\n", builder_id(bd), s.build_ms, s.nodes,
                s.leaves, s.depth, s.refs, s.sah_cost, a.epo ? fmt::format(" {:>9.3f}", s.epo) : "");

@@ -41,7 +41,7 @@ int run_rays(const RaysArgs& a) {
   o.camera = cam;
   // The secondary kinds trace primary rays through the SAH tree (stack-dist).
   Accel accel;
-  if (is_secondary(o.kind)) accel = build_accel_cli(scene, Builder::Sah);
+  if (is_secondary(o.kind)) accel = build_accel_cli(scene, Builder::Sah, {Method::StackDist});
   std::vector<Ray> rays;
   {
     Progress p(fmt::format("generating {} rays", a.kind));

@@ -69,7 +69,11 @@ int run_trace(const TraceArgs& a) {
   const std::vector<Ray> rays = read_rays_npy(a.rays);
   check_rays(rays);
   const Scene scene = load_scene_cli(a.scene);
-  const Accel accel = build_accel_cli(scene, builder, a.epo);
+  // The layouts of the methods run, and the standard one for the oracle of --count.
+  std::vector<Method> layouts_for = methods;
+  if (a.count && mode == HitMode::Closest) layouts_for.push_back(Method::StackDist);
+  const Accel accel = build_accel_cli(scene, builder, layouts_for, a.epo);
+  for (Method m : methods) check_method(accel, m);  // an unavailable method before any tracing
   const uint32_t threads = resolve_threads(threads_opt);
   const std::string device = on_gpu ? "gpu: " + gpu_name() : cpu_device_name();
   nlohmann::json all = nlohmann::json::array();

@@ -88,28 +88,38 @@ static std::filesystem::path scene_cache_dir() {
 
 Scene load_scene_cli(const std::string& spec) {
   Progress p(fmt::format("loading {}", spec));
-  return load_scene(spec, spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir());
+  return out_of_memory_is_error(fmt::format("loading {}", spec), [&] {
+    return load_scene(spec,
+                      spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir());
+  });
 }
 
-Accel build_accel_cli(const Scene& scene, Builder builder, bool with_epo) {
+Accel build_accel_cli(const Scene& scene, Builder builder, const std::vector<Method>& methods,
+                      bool with_epo) {
   Progress p(fmt::format("building {} BVH", builder_id(builder)));
   BuildOptions o;
   o.with_epo = with_epo;
-  return build_accel(scene, builder, o);
+  o.methods = methods;
+  return out_of_memory_is_error(fmt::format("building the {} BVH of {} triangles",
+                                            builder_id(builder), scene.triangles.size()),
+                                [&] { return build_accel(scene, builder, o); });
 }
 
 double best_seconds(uint32_t repeats, const std::function<void()>& f, const std::string& label) {
   Progress p(label, uint64_t(repeats) + 1);
-  f();
-  p.advance();
-  double best = std::numeric_limits<double>::infinity();
-  for (uint32_t k = 0; k < std::max(repeats, 1u); ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
+  return out_of_memory_is_error(label, [&] {
     f();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     p.advance();
-  }
-  return best;
+    double best = std::numeric_limits<double>::infinity();
+    for (uint32_t k = 0; k < std::max(repeats, 1u); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      f();
+      best = std::min(best,
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      p.advance();
+    }
+    return best;
+  });
 }
 
 PendingFile prepare_json_file(const std::string& path, const std::string& text) {

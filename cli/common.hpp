@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "raycode/accel.hpp"
+#include "raycode/core/error.hpp"
 #include "raycode/file_io.hpp"
 #include "raycode/method.hpp"
 #include "raycode/scene.hpp"
@@ -37,11 +39,25 @@ uint32_t parse_thread_count(const std::string& text, const std::string& option);
 std::vector<uint32_t> parse_threads_list(const std::string& list);
 std::vector<std::string> split_commas(const std::string& list);
 
-// load_scene and build_accel with a progress line for slow ones.
-Scene load_scene_cli(const std::string& spec);
-Accel build_accel_cli(const Scene& scene, Builder builder, bool with_epo = false);
+// Runs f; a std::bad_alloc in it (in any of its threads: TBB passes a task's exception on to
+// the caller) becomes Error "out of memory: <what>".
+template <class F>
+auto out_of_memory_is_error(const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::bad_alloc&) {
+    throw Error("out of memory: " + what);
+  }
+}
 
-// Runs f once as a warm-up, then `repeats` times; the best wall time in seconds.
+// load_scene and build_accel with a progress line for slow ones, out of memory as an Error.
+// build_accel_cli makes the layouts of `methods` only (BuildOptions::methods).
+Scene load_scene_cli(const std::string& spec);
+Accel build_accel_cli(const Scene& scene, Builder builder, const std::vector<Method>& methods,
+                      bool with_epo = false);
+
+// Runs f once as a warm-up, then `repeats` times; the best wall time in seconds. Out of memory
+// is Error "out of memory: <label>".
 double best_seconds(uint32_t repeats, const std::function<void()>& f, const std::string& label);
 
 // The text and a newline, replacing the file whole (file_io.hpp).

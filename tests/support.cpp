@@ -202,6 +202,13 @@ std::filesystem::path temp_dir(const std::string& name) {
   return p;
 }
 
+ExactPlaneT exact_plane_t(const Triangle& tri, const Ray& r) {
+  const Vec3d v0(tri.v0), e1 = Vec3d(tri.v1) - v0, e2 = Vec3d(tri.v2) - v0;
+  const Vec3d n = cross(e1, e2), d(r.dir);
+  const double nd = dot(n, d);
+  return {dot(n, v0 - Vec3d(r.org)) / nd, std::fabs(nd) / (length(n) * length(d))};
+}
+
 Camera sponza_camera() { return {{-14.f, 3.f, 0.f}, {0.f, 4.5f, 0.f}, {0.f, 1.f, 0.f}, 65.f}; }
 
 }  // namespace raycode::test

@@ -37,6 +37,13 @@ size_t compare_with_brute(const Accel& accel, const std::vector<Ray>& rays,
                           const std::string& context);
 std::vector<Hit> brute_hits(const Accel& accel, const std::vector<Ray>& rays);
 
+// The exact distance (double precision) along r to the plane of tri, and the cosine between r
+// and the plane's normal (0 for a grazing ray; NaN for a degenerate triangle).
+struct ExactPlaneT {
+  double t, cos_theta;
+};
+ExactPlaneT exact_plane_t(const Triangle& tri, const Ray& r);
+
 // The camera of every Sponza figure and test: eye (-14, 3, 0), at (0, 4.5, 0), fov 65.
 Camera sponza_camera();
 

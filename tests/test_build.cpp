@@ -333,9 +333,10 @@ TEST(Build, SahScaleInvariant) {
 
 TEST(Build, SahDepthLimitOnExponentialChain) {
   // Centres at 1.02^i: the SAH keeps peeling a few far triangles off a long chain, which would
-  // exceed the depth limit without the halving guard.
+  // exceed the depth limit without the halving guard. 1.02^2100 ≈ 1.3e18 stays within
+  // kMaxCoordinate (2^61).
   std::vector<Triangle> tris;
-  for (int i = 0; i < 3000; ++i) {
+  for (int i = 0; i < 2100; ++i) {
     const float x = std::pow(1.02f, float(i));
     tris.push_back({{x, 0, 0}, {x * 1.001f, 1, 0}, {x, 0, 1}});
   }

@@ -54,8 +54,8 @@ Walk walk(const TraceViews& v, const Ray& ray, const std::vector<uint32_t>& to_t
     trace_ray<M, HitKind, Recording>(v, ray, 0, w.hit, ctr);
   } else if (!ray_problem(ray)) {
     float tmax = ray.tmax;
-    TriangleLeaf<HitKind, Recording> leaf{v.ref_tris, v.ref_prims, make_watertight_ray(ray),
-                                          ray.tmin, &w.hit, &ctr};
+    TriangleLeaf<HitKind, Recording> leaf{v.ref_tris, v.ref_prims, v.ref_count,
+                                          make_watertight_ray(ray), ray.tmin, &w.hit, &ctr};
     traverse_dist_trail_slots<Slots, HitKind>(v.raycode_geo, make_box_ray(ray), ray.tmin, tmax,
                                               leaf, ctr);
   }
@@ -474,8 +474,8 @@ TEST(DistTrail, CorruptedParentLinksTerminate) {
         if (kind == 0) p = k;                        // itself
         if (kind == 1) p = n + uint32_t(rng() % 5);  // past the end
         if (kind == 2) p = kRayCodeNoParent;
-        if (p == bad[k].parent()) continue;
-        bad[k].link = (bad[k].link & 0xFF000000u) | p;
+        if (p == raycode_parent(bad.data(), k)) continue;
+        set_raycode_parent(bad.data(), k, p);
         changed = true;
       }
       if (!changed) continue;

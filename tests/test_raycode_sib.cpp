@@ -94,7 +94,7 @@ uint32_t second_inner_children(const NodeArray<RayCodeNode>& geo, uint32_t c) {
   uint32_t n = 0;
   for (uint32_t k = kFirstPairIndex; k < geo.size(); ++k) {
     if (geo[k].is_leaf()) continue;
-    if (geo[geo[k].parent()].first_child(c) != k) ++n;
+    if (geo[raycode_parent(geo.data(), k)].first_child(c) != k) ++n;
   }
   return n;
 }
@@ -127,7 +127,7 @@ TEST(RayCodeSibNode, IsThirtyTwoBytesWithTheDocumentedBits) {
   EXPECT_EQ(leaf.first_ref(), kRayCodeSibMaxRefs - 1);
   // The root's link: no parent, a second child for every octant.
   const RayCodeSibNode root{{}, 0, kRayCodeSibRootLink};
-  EXPECT_EQ(root.parent(), kRayCodeNoParent);
+  EXPECT_EQ(root.parent(), kRayCodeSibNoParent);
   for (uint32_t c = 0; c < 8; ++c) EXPECT_FALSE(root.is_first(0, c));
 }
 
@@ -162,10 +162,11 @@ TEST(RayCodeSibLayout, IsTheGeoLayoutWithParentMasksOnEveryBuilder) {
           EXPECT_EQ(s.child(), g.first()) << ctx << " node " << k;
         }
         if (k == 0) continue;
-        EXPECT_EQ(s.parent(), g.parent()) << ctx << " node " << k;
-        EXPECT_EQ(s.parent_mask(), geo.nodes[g.parent()].mask()) << ctx << " node " << k;
+        const uint32_t gp = raycode_parent(geo.nodes.data(), uint32_t(k));
+        EXPECT_EQ(s.parent(), gp) << ctx << " node " << k;
+        EXPECT_EQ(s.parent_mask(), geo.nodes[gp].mask()) << ctx << " node " << k;
         for (uint32_t c = 0; c < 8; ++c)
-          EXPECT_EQ(s.is_first(uint32_t(k), c), geo.nodes[g.parent()].first_child(c) == k);
+          EXPECT_EQ(s.is_first(uint32_t(k), c), geo.nodes[gp].first_child(c) == k);
       }
       EXPECT_NO_THROW(validate(sib.nodes, uint32_t(acc.ref_tris.size()))) << ctx;
     }
@@ -223,9 +224,9 @@ TEST(RayCodeSibLayout, ValidateCatchesCorruption) {
 TEST(RayCodeSibLayout, LimitsAreCheckedWithAClearError) {
   EXPECT_EQ(raycode_sib_limit_problem(kRayCodeSibMaxNodes, kRayCodeSibMaxRefs, kMaxLeafRefs), "");
   EXPECT_EQ(raycode_sib_limit_problem(uint64_t(kRayCodeSibMaxNodes) + 1, 1, 1),
-            "16777216 nodes exceed its limit of 16777215 (24-bit parent index)");
+            "16777216 nodes exceed its limit of 16777215 by 1 (24-bit parent index)");
   EXPECT_EQ(raycode_sib_limit_problem(1, 9000000, 1),
-            "9000000 references exceed its limit of 8388608 (23-bit first reference)");
+            "9000000 references exceed its limit of 8388608 by 611392 (23-bit first reference)");
   EXPECT_NE(raycode_sib_limit_problem(1, 1, 256).find("255"), std::string::npos);
   // The limits hold at their edges: the last first reference, a full leaf count.
   EXPECT_EQ(kRayCodeSibMaxRefs, 8388608u);
@@ -240,12 +241,14 @@ TEST(RayCodeSibLayout, LimitsAreCheckedWithAClearError) {
     ADD_FAILURE() << "9M references were accepted";
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(),
-                 "raycode-sib layout: 9000000 references exceed its limit of 8388608 (23-bit first reference)");
+                 "raycode-sib layout: 9000000 references exceed its limit of 8388608 by 611392 "
+                 "(23-bit first reference)");
   }
   // What build_accel does: the layout is left empty with the reason, nothing throws.
   std::string why = "stale";
   EXPECT_TRUE(make_raycode_sib_layout(big, nullptr, &why).empty());
-  EXPECT_EQ(why, "9000000 references exceed its limit of 8388608 (23-bit first reference)");
+  EXPECT_EQ(why,
+            "9000000 references exceed its limit of 8388608 by 611392 (23-bit first reference)");
   // The other layouts still take the tree.
   EXPECT_NO_THROW(make_raycode_layout(big, MaskPolicy::Geo));
   // A tree that fits clears the reason.
@@ -277,8 +280,9 @@ TEST(RayCodeSibLayout, PastItsLimitsOnlyRaycodeSibIsUnavailable) {
     check_method(acc, Method::RaycodeSib);
     ADD_FAILURE() << "raycode-sib reported available";
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "method 'raycode-sib' is unavailable: 9000000 references exceed its "
-                           "limit of 8388608 (23-bit first reference)");
+    EXPECT_STREQ(e.what(),
+                 "method 'raycode-sib' is unavailable: 9000000 references exceed its "
+                 "limit of 8388608 by 611392 (23-bit first reference)");
   }
   EXPECT_THROW(trace(acc, rays, hits, {.method = Method::RaycodeSib, .threads = 1}), Error);
   EXPECT_EQ(acc.layout_nodes(Method::RaycodeSib), 0u);

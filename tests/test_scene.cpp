@@ -355,6 +355,149 @@ TEST(SceneErrors, HostileFilesFailInsteadOfHanging) {
   expect_error([&] { load_scene((dir / "loopa.obj").string(), cache); }, {"symbolic link loop"}, "loop, cached");
 }
 
+// PLY headers are checked against the grammar before assimp sees them: it loops forever on some
+// lines it does not know and sizes its arrays by the element counts.
+TEST(SceneErrors, PlyHeadersFollowTheGrammar) {
+  const fs::path dir = test::temp_dir("scene-ply-header");
+  auto load = [&](const std::string& f) { return [&dir, f] { load_scene((dir / f).string()); }; };
+  // fuzz_mesh_ply's input that hung assimp: "property" run into binary bytes.
+  write_file(dir / "hang.ply",
+             read_file(fs::path(RAYCODE_SOURCE_DIR) /
+                       "fuzz/corpus/fuzz_mesh_ply/regress_timeout_garbage_property"));
+  expect_error(load("hang.ply"),
+               {"hang.ply", "malformed PLY header, line 6", "not a PLY header keyword"},
+               "fuzzer's hanging header");
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  auto ply = [&](const std::string& lines) {
+    return "ply\nformat ascii 1.0\n" + lines +
+           "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + body;
+  };
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  write_file(dir / "type.ply",
+             ply("element vertex 3\nproperty float x\nproperty real y\nproperty float z\n"));
+  expect_error(load("type.ply"), {"type.ply", "line 5", "property TYPE NAME"},
+               "unknown property type");
+  write_file(dir / "count.ply", ply("element vertex 4000000000\n" + xyz));
+  expect_error(load("count.ply"), {"count.ply", "line 3", "element count exceeds"},
+               "element count past the file");
+  write_file(dir / "word.ply", ply("element vertex 3\n" + xyz + "colour red\n"));
+  expect_error(load("word.ply"), {"word.ply", "line 7", "not a PLY header keyword"},
+               "unknown keyword");
+  write_file(dir / "format.ply",
+             "ply\nformat ascii\nelement vertex 3\n" + xyz + "end_header\n" + body);
+  expect_error(load("format.ply"), {"format.ply", "line 2", "format"}, "format without version");
+  // What the grammar allows still loads: comments (even naming end_header), obj_info, CRLF lines.
+  std::string ok =
+      "ply\r\nformat ascii 1.0\r\ncomment no end_header here\r\nobj_info x\r\nelement vertex "
+      "3\r\n" +
+      xyz + "element face 1\r\nproperty list uint8 int32 vertex_indices\r\nend_header\r\n" + body;
+  write_file(dir / "ok.ply", ok);
+  EXPECT_EQ(load_scene((dir / "ok.ply").string()).triangles.size(), 1u);
+}
+
+// fuzz_mesh_ply's input that aborted in aiProcess_Triangulate (an assimp assertion): a binary PLY
+// whose last face, a quad, is cut short leaves a mesh that claims polygons it does not have.
+TEST(SceneErrors, CutBinaryPlyFaceIsAnErrorNotAnAbort) {
+  const fs::path dir = test::temp_dir("scene-ply-cut-face");
+  write_file(dir / "cut.ply",
+             read_file(fs::path(RAYCODE_SOURCE_DIR) /
+                       "fuzz/corpus/fuzz_mesh_ply/regress_assert_triangulate_cut_face"));
+  expect_error([&] { load_scene((dir / "cut.ply").string()); },
+               {"cut.ply", "claims polygons it does not have"}, "cut quad");
+}
+
+// fuzz_mesh_ply's input that made assimp allocate 11 GB: an ASCII body shorter than its header
+// declares, so that assimp read its last line again for the faces and took 9999999999 for a list
+// count. The body is walked as the header declares it before assimp reads anything.
+TEST(SceneErrors, PlyBodyMustHoldWhatTheHeaderDeclares) {
+  const fs::path dir = test::temp_dir("scene-ply-body");
+  auto load = [&](const std::string& f) { return [&dir, f] { load_scene((dir / f).string()); }; };
+  write_file(dir / "oom.ply", read_file(fs::path(RAYCODE_SOURCE_DIR) /
+                                        "fuzz/corpus/fuzz_mesh_ply/regress_ascii_list_count.ply"));
+  write_gzip(dir / "oom.ply.gz", read_file(dir / "oom.ply"));
+  for (const char* f : {"oom.ply", "oom.ply.gz"})
+    expect_error(
+        load(f),
+        {f, "PLY element 'vertex' instance 0 of 8", "line 10", "'0J1'", "not a float value"}, f);
+
+  const std::string head =
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string ascii = "ply\nformat ascii 1.0\n" + head;
+  const std::string verts = "0 0 0\n1 0 0\n0 1 0\n";
+  // ASCII: the list count against what is left on its line, then the instances against the body.
+  write_file(dir / "count.ply", ascii + verts + "9999999999 0 1 2\n" + std::string(64, ' ') + "\n");
+  expect_error(load("count.ply"),
+               {"count.ply", "element 'face' instance 0 of 1", "line 13", "'vertex_indices'",
+                "counts 9999999999 items", "3 values left"},
+               "ASCII list count past its line");
+  write_file(dir / "cut.ply", ascii + "0 0 0\n1 0 0\n");
+  expect_error(load("cut.ply"), {"cut.ply", "element 'vertex' instance 2 of 3", "truncated"},
+               "ASCII body cut before the last vertex");
+  write_file(dir / "nofaces.ply", ascii + verts);
+  expect_error(load("nofaces.ply"), {"nofaces.ply", "element 'face' instance 0 of 1", "truncated"},
+               "ASCII body without its face");
+  write_file(dir / "short.ply", ascii + "0 0 0\n1 0\n0 1 0\n3 0 1 2\n");
+  expect_error(load("short.ply"),
+               {"short.ply", "element 'vertex' instance 1 of 3", "line 11", "fewer values"},
+               "ASCII vertex with a value missing");
+  write_file(dir / "long.ply", ascii + verts + "3 0 1 2 7\n");
+  expect_error(load("long.ply"), {"long.ply", "element 'face' instance 0", "more values"},
+               "ASCII face with a value too many");
+  write_file(dir / "neg.ply",
+             "ply\nformat ascii 1.0\n" + head.substr(0, head.find("element face")) +
+                 "element face 1\nproperty list int int vertex_indices\nend_header\n" + verts +
+                 "-1 0 1 2\n");
+  expect_error(load("neg.ply"), {"neg.ply", "element 'face' instance 0", "negative count"},
+               "negative ASCII list count");
+  write_file(dir / "float.ply", ascii + verts + "3 0 1.0 2\n");
+  expect_error(load("float.ply"), {"float.ply", "'1.0'", "not a int value"},
+               "ASCII index that is not an integer");
+
+  // Binary, both byte orders: a list count past the bytes left, and a body cut short.
+  for (const char* order : {"binary_little_endian", "binary_big_endian"}) {
+    const bool be = std::string(order) == "binary_big_endian";
+    auto put32 = [&](std::string& s, uint32_t v) {
+      for (int k = 0; k < 4; ++k) s += char(be ? v >> (24 - 8 * k) : v >> (8 * k));
+    };
+    std::string s = "ply\nformat " + std::string(order) + " 1.0\n" + head;
+    for (const uint32_t bits : {0u, 0u, 0u, 0x3f800000u, 0u, 0u, 0u, 0x3f800000u, 0u})
+      put32(s, bits);
+    const size_t faces = s.size();
+    s += char(3);
+    for (const uint32_t id : {0u, 1u, 2u}) put32(s, id);
+    write_file(dir / "ok.ply", s);
+    EXPECT_EQ(load_scene((dir / "ok.ply").string()).triangles.size(), 1u) << order;
+    std::string big = s;
+    big[faces] = char(200);
+    write_file(dir / "big.ply", big);
+    expect_error(load("big.ply"),
+                 {"big.ply", "element 'face' instance 0 of 1", "'vertex_indices'",
+                  "counts 200 items of 4 bytes", "12 bytes left"},
+                 std::string(order) + " list count past the file");
+    write_file(dir / "cut.ply", s.substr(0, faces - 2));
+    expect_error(load("cut.ply"), {"cut.ply", "element 'vertex' instance 2 of 3", "truncated"},
+                 std::string(order) + " cut in a vertex");
+    write_file(dir / "cutlist.ply", s.substr(0, s.size() - 1));
+    expect_error(load("cutlist.ply"),
+                 {"cutlist.ply", "element 'face' instance 0 of 1", "counts 3 items"},
+                 std::string(order) + " cut in the face's list");
+  }
+
+  // A lone carriage return in a header line, where assimp ends the line (it hung on such a file).
+  write_file(dir / "cr.ply",
+             "ply\nformat ascii 1.0\ncomment a\relement vertex 9\n" + head + verts + "3 0 1 2\n");
+  expect_error(load("cr.ply"), {"cr.ply", "line 3", "carriage return"}, "lone CR in the header");
+  // assimp reads a "Ply" magic too (fuzz_mesh_ply: it hung on such a file), so it is checked.
+  write_file(dir / "magic.ply", "Ply\nformat ascii 1.0\n" + head + "0 0 0\n");
+  expect_error(load("magic.ply"), {"magic.ply", "line 1", "not 'ply'"}, "Ply magic");
+  // And what the walk allows still loads: CRLF lines, tabs, signs, exponents, a trailing blank
+  // line.
+  write_file(dir / "ok.ply", "ply\r\nformat ascii 1.0\r\n" + head +
+                                 "0\t0 -0\r\n1e0 +0 0\r\n0 1.0 .0\r\n3 0 1 2\r\n\r\n");
+  EXPECT_EQ(load_scene((dir / "ok.ply").string()).triangles.size(), 1u);
+}
+
 TEST(SceneCache, EmptyEntriesAndUnwritableCachesFallBackToTheFile) {
   const fs::path dir = test::temp_dir("scene-cache-hostile");
   const fs::path cache = dir / "cache";

@@ -12,6 +12,7 @@
 #include "raycode/core/error.hpp"
 #include "raycode/layout/raycode_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
+#include "raycode/raygen.hpp"
 #include "raycode/trace.hpp"
 #include "raycode/traverse/trace_ray.hpp"
 #include "support.hpp"
@@ -71,6 +72,34 @@ TEST(RayCodeNode, IsThirtyTwoBytesLikeTheStandardNode) {
   EXPECT_EQ(sizeof(SkipNode), 32u);
   EXPECT_EQ(offsetof(RayCodeNode, index), 24u);
   EXPECT_EQ(offsetof(RayCodeNode, link), 28u);
+}
+
+TEST(RayCodeNode, ParentIndexSplitAcrossThePairRoundTripsPast24Bits) {
+  // A pair (nodes 2, 3) with masks / counts in bits 24..31 that the parent must not touch.
+  NodeArray<RayCodeNode> nodes(4);
+  nodes[2].link = 0xA5000000u;
+  nodes[3].link = 0x3C000000u;
+  for (uint32_t p : {0u, 1u, 0x00FFFFFEu, 0x00FFFFFFu, 0x01000000u, 24'100'000u, 0x12345678u,
+                     kRayCodeMaxNodes - 1, kRayCodeNoParent}) {
+    set_raycode_parent(nodes.data(), 3, p);
+    EXPECT_EQ(raycode_parent(nodes.data(), 2), p);
+    EXPECT_EQ(raycode_parent(nodes.data(), 3), p);
+    // The documented bits: the even node holds bits 0..23, the odd one bits 24..31.
+    EXPECT_EQ(nodes[2].parent_half(), p & 0x00FFFFFFu);
+    EXPECT_EQ(nodes[3].parent_half(), p >> 24);
+    EXPECT_EQ(nodes[2].mask(), 0xA5u);
+    EXPECT_EQ(nodes[3].count(), 0x3Cu);
+  }
+  // Past 2^24 nodes fits the node now; past its 31-bit child index is a message with the excess.
+  EXPECT_NO_THROW(check_raycode_limits(24'100'000, 16'000'000, kMaxLeafRefs));
+  try {
+    check_raycode_limits(uint64_t(kRayCodeMaxNodes) + 5, 1, 1);
+    ADD_FAILURE() << "past the node limit was accepted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "ray-code layout: 2147483652 nodes exceed the limit of 2147483647 by 5 "
+                 "(31-bit child index)");
+  }
 }
 
 TEST(RayCodeMask, SeedTablesFromSplitAxis) {
@@ -176,7 +205,8 @@ TEST(StacklessLayouts, ConversionsKeepTheTreeOnEveryBuilder) {
       const RayCodeLayout rc = raycode_layout(acc.tree, MaskPolicy::Axis);
       if (n > 1) {
         EXPECT_EQ(rc.tree_node[kPaddingNode], kNoTreeNode) << ctx;
-        EXPECT_EQ(rc.nodes[kPaddingNode].parent(), kRayCodeNoParent) << ctx;
+        EXPECT_EQ(raycode_parent(rc.nodes.data(), kPaddingNode), kRayCodeNoParent) << ctx;
+        EXPECT_EQ(rc.nodes[kPaddingNode].count(), 0u) << ctx;
       }
       // Both mappings are permutations of the tree's nodes (besides the padding node).
       for (const auto* map : {&skip.tree_node, &rc.tree_node}) {
@@ -248,6 +278,48 @@ TEST(StacklessLayouts, EmptyTreeGivesEmptyLayouts) {
 
 // --- limits and validate() -----------------------------------------------------------------
 
+TEST(StacklessLayouts, OnlyTheLayoutsOfTheMethodsAskedForAreBuilt) {
+  const Scene scene = make_procedural_scene("soup", 500);
+  const Accel all = build_accel(scene, Builder::Sah);
+  BuildOptions o;
+  o.methods = {Method::DistTrail, Method::RaycodeTrail};  // both traverse the geo layout
+  const Accel geo = build_accel(scene, Builder::Sah, o);
+  EXPECT_EQ(geo.raycode_geo.size(), all.raycode_geo.size());
+  EXPECT_TRUE(geo.bvh32.empty() && geo.skip_fixed.empty() && geo.skip_random.empty());
+  EXPECT_TRUE(geo.raycode_axis.empty() && geo.raycode_sib.empty() && geo.triangles.empty());
+  EXPECT_EQ(geo.stats.nodes, all.stats.nodes);
+  // The methods asked for trace as on the full accel; the others are unavailable, by name.
+  const std::vector<Ray> rays = primary_rays(default_camera(scene.bounds()), 24, 16);
+  std::vector<Hit> a(rays.size()), b(rays.size());
+  uint32_t hits = 0;
+  for (Method m : o.methods) {
+    trace(all, rays, a, {.method = m});
+    trace(geo, rays, b, {.method = m});
+    for (size_t i = 0; i < rays.size(); ++i) {
+      EXPECT_EQ(a[i].prim, b[i].prim) << method_id(m);
+      hits += b[i].is_hit();
+    }
+  }
+  EXPECT_GT(hits, 0u);
+  for (Method m : {Method::StackDist, Method::SkipRandom, Method::Hapala, Method::RaycodeSib}) {
+    try {
+      trace(geo, rays, b, {.method = m});
+      ADD_FAILURE() << method_id(m) << " traced without its layout";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("is unavailable: the accel has no"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(trace(geo, rays, b, {.method = Method::Brute}), Error);
+  EXPECT_THROW(oracle_counts(geo, rays, b), Error);
+  // Brute alone keeps the load-order triangles and makes no layout.
+  o.methods = {Method::Brute};
+  const Accel brute = build_accel(scene, Builder::Sah, o);
+  EXPECT_EQ(brute.triangles.size(), scene.triangles.size());
+  EXPECT_TRUE(brute.bvh32.empty() && brute.raycode_geo.empty());
+  EXPECT_NO_THROW(trace(brute, rays, b, {.method = Method::Brute}));
+}
+
 TEST(StacklessLayouts, LimitsAreCheckedWithAClearError) {
   EXPECT_NO_THROW(check_raycode_limits(kRayCodeMaxNodes, kRayCodeMaxRefs, kMaxLeafRefs));
   EXPECT_THROW(check_raycode_limits(uint64_t(kRayCodeMaxNodes) + 1, 1, 1), Error);
@@ -281,12 +353,15 @@ TEST(StacklessLayouts, ValidateCatchesCorruption) {
   // A parent index that names another node.
   for (uint32_t k : {2u, 3u, uint32_t(good.size() - 1)}) {  // node 1 is the padding node
     NodeArray<RayCodeNode> bad = good;
-    bad[k].link = (bad[k].link & 0xFF000000u) | ((bad[k].parent() + 1) % uint32_t(bad.size()));
+    set_raycode_parent(bad.data(), k, (raycode_parent(bad.data(), k) + 1) % uint32_t(bad.size()));
     EXPECT_THROW(validate(bad, refs), Error) << "parent of node " << k;
   }
   {
     NodeArray<RayCodeNode> bad = good;
-    bad[0].link = (bad[0].link & 0xFF000000u) | 1u;  // the root with a parent
+    set_raycode_parent(bad.data(), 0, 1u);  // the root with a parent
+    EXPECT_THROW(validate(bad, refs), Error);
+    bad = good;
+    bad[3].link |= 0x00000100u;  // a parent bit past 32 in the high half
     EXPECT_THROW(validate(bad, refs), Error);
   }
   // A mask that no policy gives (one bit flipped), and a geo mask that is not the centroids'.
@@ -506,8 +581,8 @@ TEST(StacklessTraversal, CorruptedTreesTerminate) {
     NodeArray<RayCodeNode> bad = rc.nodes;
     const uint32_t k = kFirstPairIndex + uint32_t(rng() % (n - kFirstPairIndex));
     const uint32_t p = uint32_t(rng() % n);
-    if (p == bad[k].parent()) continue;
-    bad[k].link = (bad[k].link & 0xFF000000u) | p;
+    if (p == raycode_parent(bad.data(), k)) continue;
+    set_raycode_parent(bad.data(), k, p);
     EXPECT_THROW(validate(bad, 1), Error);
     NodeArray<SkipNode> bads = skip.nodes;
     const auto inner = uint32_t(rng() % bads.size());

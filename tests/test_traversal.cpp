@@ -1,7 +1,6 @@
 // Every builder × method against brute on the adversarial scene set, closest and any-hit.
 #include <gtest/gtest.h>
 
-#include <oneapi/tbb/task_arena.h>
 #include <thread>
 
 #include "raycode/raygen.hpp"
@@ -25,20 +24,15 @@ TEST(Traversal, EveryBuilderAndMethodMatchesBrute) {
   }
 }
 
-// One Accel traced by many threads at once gives each thread the hits of a lone trace. Each
-// trace is single-threaded (no oneTBB, whose uninstrumented library hides its synchronization
-// from ThreadSanitizer), so a TSan build checks the sharing of the Accel itself.
+// One Accel traced by many threads at once gives each thread the hits of a lone trace. The
+// Accel is built in parallel and a quarter of the threads trace with oneTBB tasks of their own, so
+// a ThreadSanitizer run (`make test-tsan`) checks both the sharing of the Accel and the builder's
+// and tracer's tasks.
 TEST(Traversal, OneAccelTracedFromManyThreadsAtOnce) {
-  const Scene* soup = nullptr;
-  const auto scenes = test::adversarial_scenes();
-  for (const auto& s : scenes)
-    if (s.name == "soup") soup = &s.scene;
-  ASSERT_NE(soup, nullptr);
-  const Scene& scene = *soup;
-  const std::vector<Ray> rays = test::test_rays(scene, 2000);
-  // Built in a one-thread arena too: no oneTBB worker writes what the threads below read.
-  Accel accel;
-  tbb::task_arena(1).execute([&] { accel = build_accel(scene, Builder::Sah); });
+  // Big enough for every parallel part of the build (set-up and binning in chunks, subtrees).
+  const Scene scene = make_procedural_scene("soup", 20000);
+  const std::vector<Ray> rays = test::test_rays(scene, 500);
+  const Accel accel = build_accel(scene, Builder::Sah);
   const std::vector<Method> methods = all_methods();
   std::vector<std::vector<Hit>> expected(methods.size(), std::vector<Hit>(rays.size()));
   for (size_t m = 0; m < methods.size(); ++m)
@@ -55,7 +49,7 @@ TEST(Traversal, OneAccelTracedFromManyThreadsAtOnce) {
       // Each thread starts at a different method, so different traversals run side by side.
       for (size_t j = 0; j < methods.size(); ++j) {
         const size_t m = (j + size_t(t)) % methods.size();
-        trace(accel, rays, got[t][m], {.method = methods[m], .threads = 1});
+        trace(accel, rays, got[t][m], {.method = methods[m], .threads = t % 4 ? 1u : 2u});
       }
     });
   for (std::thread& th : pool) th.join();
@@ -69,8 +63,9 @@ TEST(Traversal, OneAccelTracedFromManyThreadsAtOnce) {
       }
 }
 
-// Every traversal finds the hits stack-dist finds (which agree with Embree: tests/test_embree.cpp): the same t,
-// bit for bit, for closest hits, and the same hit/miss for any-hit, on Sponza with SAH and SBVH.
+// Every traversal finds the hits stack-dist finds (which agree with Embree: tests/test_embree.cpp):
+// the same t, bit for bit, for closest hits, and the same hit/miss for any-hit, on Sponza with SAH
+// and SBVH.
 TEST(Traversal, EveryMethodFindsTheHitsOfStackDistOnSponza) {
   const auto path = test::shared_scene("dabrovic_sponza.obj.gz");
   if (path.empty()) GTEST_SKIP() << "../shared/scenes/dabrovic_sponza.obj.gz is absent: skipped";
@@ -95,8 +90,8 @@ TEST(Traversal, EveryMethodFindsTheHitsOfStackDistOnSponza) {
           for (size_t i = 0; i < rays.size(); ++i)
             differ += mode == HitMode::Closest ? got[i].t != ref[i].t
                                                : got[i].is_hit() != ref[i].is_hit();
-          EXPECT_EQ(differ, 0u) << method_id(m) << " " << builder_id(b) << " "
-                                << ray_kind_id(kind) << " " << hit_mode_id(mode);
+          EXPECT_EQ(differ, 0u) << method_id(m) << " " << builder_id(b) << " " << ray_kind_id(kind)
+                                << " " << hit_mode_id(mode);
         }
       }
     }

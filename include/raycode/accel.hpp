@@ -1,5 +1,6 @@
 #pragma once
-// A scene's BVH: the build tree and every traversal layout made from it. Host only.
+// A scene's BVH: the build tree and the traversal layouts made from it (every layout, or those
+// of the methods asked for). Host only.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,6 +26,12 @@ struct BuildOptions {
   MedianConfig median{};
   SbvhConfig sbvh{};
   bool with_epo = false;  // EPO costs a second pass over the tree; off by default
+  // The methods the accel must serve: build_accel makes the layouts they traverse (layout_of)
+  // and no other, and keeps the load-order triangles only for brute. Every method by default.
+  // oracle_counts and the secondary kinds of generate_rays trace the standard layout: include
+  // stack-dist for them. The accel is complete when build_accel returns (nothing is built
+  // later), so it can be traced from many threads at once.
+  std::vector<Method> methods = all_methods();
 };
 
 struct Accel {
@@ -32,7 +39,7 @@ struct Accel {
   uint32_t triangle_count = 0;
   BinaryTree tree;
   TreeStats stats;
-  std::vector<Triangle> triangles;  // the scene's triangles, load order (for brute)
+  std::vector<Triangle> triangles;  // the scene's triangles, load order (brute; else empty)
   std::vector<Triangle> ref_tris;   // the triangle of each reference, in refs order
   std::vector<uint32_t> ref_prims;  // the prim id of each reference
   NodeArray<Bvh32Node> bvh32;     // stack-* methods
@@ -62,7 +69,8 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
 // What trace() and gpu_trace() check before anything else, so that both devices fail alike:
 // throws Error for a value outside the method table (throw_unknown_method) and for a method
 // whose layout the accel lacks while its tree is not empty ("method 'skip-fixed' is
-// unavailable: the accel has no skip-fixed layout"), and for every method but brute on a tree
+// unavailable: the accel has no skip-fixed layout", e.g. one not among BuildOptions::methods),
+// for brute on an accel without its load-order triangles, and for every method but brute on a tree
 // of more than kMaxDepth (64) levels by stats.depth.
 // raycode-sib on an accel whose tree is past that layout's limits names the limit
 // (raycode_sib_unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its

@@ -20,6 +20,9 @@ struct Scene {
 // The default scene of every command.
 inline constexpr const char* kDefaultScene = "proc:atrium";
 
+// The largest SIZE of a procedural scene (1.8 GB of triangles); a larger one is an Error.
+inline constexpr uint32_t kMaxProceduralSize = 50'000'000;
+
 // Names of the procedural scenes (without the "proc:" prefix).
 std::vector<std::string> procedural_scene_names();
 
@@ -35,7 +38,8 @@ Scene load_scene(const std::string& spec, const std::filesystem::path& cache_dir
 // The procedural generator alone; deterministic for the same name and size.
 Scene make_procedural_scene(const std::string& name, uint32_t size = 0);
 
-// Throws Error when a vertex is NaN or infinite (naming the first bad triangle).
+// Throws Error when a vertex is NaN or infinite or beyond ±kMaxCoordinate (naming the first
+// bad triangle).
 void check_scene(const Scene& scene);
 
 // Binary triangle file (raycode's own cache format, docs/formats.md).

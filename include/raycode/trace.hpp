@@ -33,7 +33,8 @@ void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
            const TraceOptions& options, std::vector<RayCounters>* counters = nullptr);
 
 // The oracle (docs/metrics.md) per ray: the number of nodes of the tree whose box the segment
-// [tmin, t_hit] meets (t_hit = tmax for misses), every ancestor's box being met too.
+// [tmin, t_hit] meets (t_hit = tmax for misses), every ancestor's box being met too. Walks the
+// standard layout: Error when the accel was built without it (BuildOptions::methods).
 std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> rays,
                                     std::span<const Hit> hits, uint32_t threads = 0);
 
@@ -58,6 +59,7 @@ TraceViews make_trace_views(const Accel& a, uint64_t seed = 1, Place&& place = {
   v.raycode_sib = {place(a.raycode_sib), count(a.raycode_sib)};
   v.ref_tris = place(a.ref_tris);
   v.ref_prims = place(a.ref_prims);
+  v.ref_count = count(a.ref_tris);
   v.tris = place(a.triangles);
   v.triangle_count = a.triangle_count;
   v.seed = seed;

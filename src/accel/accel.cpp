@@ -12,13 +12,26 @@
 
 namespace raycode {
 
+namespace {
+
+// Whether one of `methods` traverses layout l (brute: Layout::None, the load-order triangles).
+bool needs(const std::vector<Method>& methods, Layout l) {
+  for (Method m : methods)
+    if (layout_of(m) == l) return true;
+  return false;
+}
+
+}  // namespace
+
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options) {
   // The builder checks the triangles (build/top_down.hpp), so a scene made in code gets the
   // same error as one loaded from a file.
+  const std::vector<Method>& methods = options.methods;
+  for (Method m : methods)
+    if (!is_known(m)) throw_unknown_method(m);  // before the build, not after it
   Accel a;
   a.builder = builder;
   a.triangle_count = static_cast<uint32_t>(scene.triangles.size());
-  a.triangles = scene.triangles;
   const auto t0 = std::chrono::steady_clock::now();
   switch (builder) {
     case Builder::Sah: a.tree = build_sah(scene.triangles, options.sah); break;
@@ -32,23 +45,38 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   a.stats.build_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   a.stats.peak_bytes = a.tree.peak_bytes;
 
+  if (needs(methods, Layout::None)) a.triangles = scene.triangles;
   a.ref_tris.reserve(a.tree.refs.size());
   a.ref_prims = a.tree.refs;
   for (uint32_t r : a.tree.refs) a.ref_tris.push_back(scene.triangles[r]);
   const uint32_t refs = static_cast<uint32_t>(a.ref_tris.size());
-  a.bvh32 = make_bvh32(a.tree);
-  validate(a.bvh32, refs);
-  a.skip_fixed = make_skip_layout(a.tree, SkipOrder::Fixed);
-  a.skip_random = make_skip_layout(a.tree, SkipOrder::Random, kSkipRandomSeed);
-  a.raycode_axis = make_raycode_layout(a.tree, MaskPolicy::Axis);
-  a.raycode_geo = make_raycode_layout(a.tree, MaskPolicy::Geo);
-  // Past its (narrower) limits raycode-sib is left out, not the whole accel.
-  a.raycode_sib = make_raycode_sib_layout(a.tree, nullptr, &a.raycode_sib_unavailable);
-  validate(a.skip_fixed, refs);
-  validate(a.skip_random, refs);
-  validate(a.raycode_axis, refs, MaskPolicy::Axis);
-  validate(a.raycode_geo, refs, MaskPolicy::Geo);
-  validate(a.raycode_sib, refs);
+  // Each layout asked for is made and checked before the next, so that a limit or a failed
+  // allocation stops the build before the memory of the later ones is spent.
+  if (needs(methods, Layout::Bvh32)) {
+    a.bvh32 = make_bvh32(a.tree);
+    validate(a.bvh32, refs);
+  }
+  if (needs(methods, Layout::SkipFixed)) {
+    a.skip_fixed = make_skip_layout(a.tree, SkipOrder::Fixed);
+    validate(a.skip_fixed, refs);
+  }
+  if (needs(methods, Layout::SkipRandom)) {
+    a.skip_random = make_skip_layout(a.tree, SkipOrder::Random, kSkipRandomSeed);
+    validate(a.skip_random, refs);
+  }
+  if (needs(methods, Layout::RaycodeAxis)) {
+    a.raycode_axis = make_raycode_layout(a.tree, MaskPolicy::Axis);
+    validate(a.raycode_axis, refs, MaskPolicy::Axis);
+  }
+  if (needs(methods, Layout::RaycodeGeo)) {
+    a.raycode_geo = make_raycode_layout(a.tree, MaskPolicy::Geo);
+    validate(a.raycode_geo, refs, MaskPolicy::Geo);
+  }
+  if (needs(methods, Layout::RaycodeSib)) {
+    // Past its (narrower) limits raycode-sib is left out, not the whole accel.
+    a.raycode_sib = make_raycode_sib_layout(a.tree, nullptr, &a.raycode_sib_unavailable);
+    validate(a.raycode_sib, refs);
+  }
   return a;
 }
 
@@ -87,6 +115,11 @@ void check_method(const Accel& accel, Method m) {
   if (l != Layout::None && !accel.tree.empty() && layout_size(accel, l) == 0)
     throw Error(fmt::format("method '{}' is unavailable: the accel has no {} layout", method_id(m),
                             layout_id(l)));
+  if (m == Method::Brute && accel.triangles.size() != accel.triangle_count)
+    throw Error(
+        fmt::format("method 'brute' is unavailable: the accel has {} of its {} triangles "
+                    "in load order (brute was not among the methods it was built for)",
+                    accel.triangles.size(), accel.triangle_count));
   // Every traversal keeps per-level state of kMaxDepth entries: the stacks hold kMaxDepth
   // entries, the trail methods one bit per level in 64-bit registers. build_accel's validate()
   // already bounds the depth; this catches an accel assembled by hand with its stats.

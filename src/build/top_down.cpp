@@ -81,7 +81,7 @@ BuildNode BuildContext::make_root() {
   for_each_block(chunks, [&](uint32_t c) {
     const uint32_t e = std::min(n, (c + 1) * kChunk);
     for (uint32_t i = c * kChunk; i < e; ++i) {
-      if (!tris_[i].is_finite()) {
+      if (!tris_[i].is_traceable()) {
         uint32_t seen = first_bad.load();
         while (i < seen && !first_bad.compare_exchange_weak(seen, i)) {
         }
@@ -93,8 +93,8 @@ BuildNode BuildContext::make_root() {
     }
   });
   if (first_bad.load() < n)
-    throw Error(fmt::format("{}: triangle {} has a NaN or infinite vertex", cfg_.name,
-                            first_bad.load()));
+    throw Error(fmt::format("{}: triangle {} {}", cfg_.name, first_bad.load(),
+                            triangle_problem(tris_[first_bad.load()])));
   Bounds all;
   for (const Bounds& b : part) all.merge(b);
   BuildNode root;

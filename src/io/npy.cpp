@@ -29,8 +29,10 @@ struct PyValue {
   std::string str;
   bool b = false;
   uint64_t i = 0;
-  std::vector<PyValue> items;                             // List
-  std::vector<std::pair<std::string, PyValue>> entries;   // Dict
+  // List: the items; Dict: the values, keys[k] the key of items[k] (not pairs: std::pair needs
+  // PyValue complete, which it is not inside its own definition; clang rejects it).
+  std::vector<PyValue> items;
+  std::vector<std::string> keys;
 };
 
 class LiteralParser {
@@ -129,7 +131,8 @@ class LiteralParser {
       if (peek() != '\'' && peek() != '"') fail("dict key is not a string");
       std::string key = parse_string().str;
       expect(':');
-      v.entries.emplace_back(std::move(key), parse_value());
+      v.keys.push_back(std::move(key));
+      v.items.push_back(parse_value());
       if (!accept(',')) {
         expect('}');
         break;
@@ -282,7 +285,9 @@ NpyHeader parse_npy_header(std::string_view bytes, const std::string& what) {
   const PyValue dict = LiteralParser(bytes.substr(prefix, hlen), what).parse_top();
   if (dict.kind != PyValue::Dict) throw Error(fmt::format("{}: npy header is not a dict", what));
   bool has_descr = false, has_order = false, has_shape = false;
-  for (const auto& [key, v] : dict.entries) {
+  for (size_t e = 0; e < dict.keys.size(); ++e) {
+    const std::string& key = dict.keys[e];
+    const PyValue& v = dict.items[e];
     if (key == "descr") {
       h.descr = descr_repr(v, what);
       has_descr = true;

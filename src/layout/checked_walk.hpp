@@ -24,7 +24,8 @@ void checked_walk(size_t node_count, const char* what, uint32_t unreached_ok, Vi
   };
   std::vector<Item> todo{{0, 1}};
   while (!todo.empty()) {
-    const auto [k, depth] = todo.back();
+    // Not a structured binding: clang 14 (the fuzz preset) cannot capture one in the lambda below.
+    const uint32_t k = todo.back().node, depth = todo.back().depth;
     todo.pop_back();
     if (k >= node_count) throw Error(fmt::format("{}: node index {} out of range", what, k));
     if (seen[k]++) throw Error(fmt::format("{}: node {} reached twice", what, k));

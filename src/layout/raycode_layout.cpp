@@ -14,14 +14,17 @@ namespace raycode {
 
 void check_raycode_limits(uint64_t node_count, uint64_t ref_count, uint32_t max_leaf_refs) {
   if (node_count > kRayCodeMaxNodes)
-    throw Error(fmt::format("ray-code layout: {} nodes exceed the limit of {} (24-bit parent index)",
-                            node_count, kRayCodeMaxNodes));
+    throw Error(
+        fmt::format("ray-code layout: {} nodes exceed the limit of {} by {} (31-bit child index)",
+                    node_count, kRayCodeMaxNodes, node_count - kRayCodeMaxNodes));
   if (ref_count > kRayCodeMaxRefs)
-    throw Error(fmt::format("ray-code layout: {} references exceed the limit of {} (31-bit index)",
-                            ref_count, kRayCodeMaxRefs));
+    throw Error(fmt::format(
+        "ray-code layout: {} references exceed the limit of {} by {} (31-bit first reference)",
+        ref_count, kRayCodeMaxRefs, ref_count - kRayCodeMaxRefs));
   if (max_leaf_refs > kMaxLeafRefs)
-    throw Error(fmt::format("ray-code layout: a leaf has {} references (limit {}, 8-bit count)",
-                            max_leaf_refs, kMaxLeafRefs));
+    throw Error(fmt::format(
+        "ray-code layout: a leaf has {} references, {} over the limit of {} (8-bit count)",
+        max_leaf_refs, max_leaf_refs - kMaxLeafRefs, kMaxLeafRefs));
 }
 
 uint32_t raycode_node_mask(const BinaryTree& tree, const BinaryNode& n, uint32_t src,
@@ -45,34 +48,44 @@ NodeArray<RayCodeNode> make_raycode_layout(const BinaryTree& tree, MaskPolicy po
   check_raycode_limits(tree.nodes.size(), tree.refs.size(), max_leaf);
   out.resize(sibling_pair_slots(tree));
   if (tree_node) tree_node->assign(out.size(), kNoTreeNode);
-  // The padding slot is an unvisited empty leaf.
-  if (out.size() > 1) out[kPaddingNode] = RayCodeNode{Box3f::empty(), 0x80000000u, kRayCodeNoParent};
-  place_sibling_pairs(tree, uint32_t(out.size()), "ray-code layout",
-                      [&](const BinaryNode& n, uint32_t src, uint32_t dst, uint32_t parent_dst,
-                          uint32_t first_child) {
-    const uint32_t parent = parent_dst == kNoParentSlot ? kRayCodeNoParent : parent_dst;
-    RayCodeNode& o = out[dst];
-    if (tree_node) (*tree_node)[dst] = src;
-    o.box = n.box;
-    if (n.is_leaf()) {
-      o.index = 0x80000000u | n.first_ref;
-      o.link = (n.ref_count << 24) | parent;
-      return;
-    }
-    const uint32_t mask = raycode_node_mask(tree, n, src, policy, "ray-code layout");
-    o.index = first_child;
-    o.link = (mask << 24) | parent;
-  });
+  // The padding slot is an unvisited empty leaf; with the root it holds kRayCodeNoParent.
+  if (out.size() > 1) {
+    out[kPaddingNode] = RayCodeNode{Box3f::empty(), 0x80000000u, 0};
+    set_raycode_parent(out.data(), 0, kRayCodeNoParent);
+  }
+  place_sibling_pairs(
+      tree, uint32_t(out.size()), "ray-code layout",
+      [&](const BinaryNode& n, uint32_t src, uint32_t dst, uint32_t, uint32_t first_child) {
+        RayCodeNode& o = out[dst];
+        if (tree_node) (*tree_node)[dst] = src;
+        o.box = n.box;
+        // The parent halves are written with the pair (below, by the parent), so keep them here.
+        const uint32_t half = dst == 0 ? (kRayCodeNoParent & 0x00FFFFFFu) : o.parent_half();
+        if (n.is_leaf()) {
+          o.index = 0x80000000u | n.first_ref;
+          o.link = (n.ref_count << 24) | half;
+          return;
+        }
+        const uint32_t mask = raycode_node_mask(tree, n, src, policy, "ray-code layout");
+        o.index = first_child;
+        o.link = (mask << 24) | half;
+        // Pre-order: the children are placed after this node, so their pair gets its parent now.
+        set_raycode_parent(out.data(), first_child, dst);
+      });
   return out;
 }
 
 void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count) {
   if (nodes.empty()) return;
-  if (nodes.size() > kRayCodeMaxNodes)
-    throw Error(fmt::format("ray-code layout: {} nodes exceed the limit of {}", nodes.size(),
-                            kRayCodeMaxNodes));
-  if (nodes[0].parent() != kRayCodeNoParent)
-    throw Error(fmt::format("ray-code layout: root has parent {}", nodes[0].parent()));
+  check_raycode_limits(nodes.size(), 0, 0);
+  // A lone root leaf has no padding node, so only its own half.
+  const uint32_t root_parent =
+      nodes.size() == 1 ? nodes[0].parent_half() | 0xFF000000u : raycode_parent(nodes.data(), 0);
+  if (root_parent != kRayCodeNoParent)
+    throw Error(fmt::format("ray-code layout: root has parent {}", root_parent));
+  if (nodes.size() % 2 != 0 && nodes.size() > 1)
+    throw Error(fmt::format("ray-code layout: {} nodes, not root, padding and sibling pairs",
+                            nodes.size()));
   checked_walk(nodes.size(), "ray-code layout", padding_node_of(nodes.size()),
                [&](uint32_t k, auto&& push) {
     const RayCodeNode& n = nodes[k];
@@ -85,10 +98,14 @@ void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count) {
     const uint32_t c = n.first();
     if (c <= k || uint64_t(c) + 1 >= nodes.size())
       throw Error(fmt::format("ray-code layout: node {} has child index {} out of range", k, c));
+    if (c % 2 != 0)
+      throw Error(fmt::format("ray-code layout: node {} has child index {}, not even", k, c));
+    if (nodes[c + 1].parent_half() >> (32 - kRayCodeParentLowBits) != 0)
+      throw Error(fmt::format("ray-code layout: node {} holds parent bits past 32", c + 1));
     for (uint32_t ch = c; ch < c + 2; ++ch) {
-      if (nodes[ch].parent() != k)
+      if (raycode_parent(nodes.data(), ch) != k)
         throw Error(fmt::format("ray-code layout: node {} names parent {}, its parent is {}", ch,
-                                nodes[ch].parent(), k));
+                                raycode_parent(nodes.data(), ch), k));
       if (!n.box.contains(nodes[ch].box))
         throw Error(fmt::format("ray-code layout: child {} box not inside parent {}", ch, k));
       push(ch);

@@ -21,14 +21,14 @@ constexpr const char* kWhat = "raycode-sib layout";
 std::string raycode_sib_limit_problem(uint64_t node_count, uint64_t ref_count,
                                       uint32_t max_leaf_refs) {
   if (node_count > kRayCodeSibMaxNodes)
-    return fmt::format("{} nodes exceed its limit of {} (24-bit parent index)", node_count,
-                       kRayCodeSibMaxNodes);
+    return fmt::format("{} nodes exceed its limit of {} by {} (24-bit parent index)", node_count,
+                       kRayCodeSibMaxNodes, node_count - kRayCodeSibMaxNodes);
   if (ref_count > kRayCodeSibMaxRefs)
-    return fmt::format("{} references exceed its limit of {} (23-bit first reference)", ref_count,
-                       kRayCodeSibMaxRefs);
+    return fmt::format("{} references exceed its limit of {} by {} (23-bit first reference)",
+                       ref_count, kRayCodeSibMaxRefs, ref_count - kRayCodeSibMaxRefs);
   if (max_leaf_refs > kMaxLeafRefs)
-    return fmt::format("a leaf has {} references, past its limit of {} (8-bit count)",
-                       max_leaf_refs, kMaxLeafRefs);
+    return fmt::format("a leaf has {} references, {} over its limit of {} (8-bit count)",
+                       max_leaf_refs, max_leaf_refs - kMaxLeafRefs, kMaxLeafRefs);
   return {};
 }
 

@@ -21,7 +21,6 @@
 namespace raycode {
 namespace {
 
-constexpr uint32_t kMaxSize = 50'000'000;  // 1.8 GB of triangles
 constexpr double kPi = std::numbers::pi;
 
 // The splitmix64 stream of core/rng.hpp, with the interval form defined here, after the
@@ -431,8 +430,9 @@ Scene make_procedural_scene(const std::string& name, uint32_t size) {
     for (const Generator& g : kGenerators) names += std::string(names.empty() ? "" : ", ") + "proc:" + g.name;
     throw Error(fmt::format("unknown procedural scene '{}' (valid: {})", name, names));
   }
-  if (size > kMaxSize)
-    throw Error(fmt::format("proc:{}: size {} is too large (at most {} triangles)", name, size, kMaxSize));
+  if (size > kMaxProceduralSize)
+    throw Error(fmt::format("proc:{}: size {} is too large (at most {} triangles)", name, size,
+                            kMaxProceduralSize));
   const uint32_t budget = size ? size : gen->default_size;
   Mesh m;
   if (name == "atrium") {

@@ -22,8 +22,8 @@ Box3f Scene::bounds() const {
 
 void check_scene(const Scene& scene) {
   for (size_t i = 0; i < scene.triangles.size(); ++i)
-    if (!scene.triangles[i].is_finite())
-      throw Error(fmt::format("{}: triangle {} has a NaN or infinite vertex", scene.name, i));
+    if (const char* problem = triangle_problem(scene.triangles[i]))
+      throw Error(fmt::format("{}: triangle {} {}", scene.name, i, problem));
 }
 
 namespace {

@@ -1,7 +1,7 @@
 #pragma once
 #include <cstdint>
 
-#include "raycode/core/vec.hpp"
+#include "raycode/geom/triangle.hpp"
 
 namespace raycode {
 
@@ -33,12 +33,14 @@ RAYCODE_HD inline uint32_t ray_code(Vec3f d) {
   return (sign_bit(d.z) ? 4u : 0u) | (sign_bit(d.y) ? 2u : 0u) | (sign_bit(d.x) ? 1u : 0u);
 }
 
-// The one rule for a ray that traversal can use: finite origin, finite non-zero direction,
+// The one rule for a ray that traversal can use: finite origin within ±kMaxCoordinate (the
+// limit of the triangle test, geom/triangle.hpp), finite non-zero direction,
 // tmin and tmax not NaN, 0 <= tmin <= tmax (tmax may be +inf; tmin = -0 passes). Returns what
 // is wrong with r, or nullptr for a usable ray. The tracers (trace_ray, the oracle) report a
 // miss for any other ray; check_rays rejects it with this message.
 RAYCODE_HD inline const char* ray_problem(const Ray& r) {
   if (!is_finite(r.org)) return "origin is NaN or infinite";
+  if (!within_coordinate_limit(r.org)) return "origin has a coordinate beyond ±2^61 (2.3e18)";
   if (!is_finite(r.dir)) return "direction is NaN or infinite";
   if (r.dir.x == 0.f && r.dir.y == 0.f && r.dir.z == 0.f) return "direction is zero";
   if (is_nan(r.tmin) || is_nan(r.tmax)) return "tmin or tmax is NaN";

@@ -9,14 +9,15 @@ namespace raycode {
 // Per-ray setup of the watertight ray–triangle test of Woop, Benthin and Wald,
 // "Watertight Ray/Triangle Intersection", JCGT 2(1), 2013.
 struct WatertightRay {
-  Vec3f org;
-  int kx, ky, kz;       // kz = dominant axis of d; kx, ky swapped to keep winding when d[kz] < 0
-  float sx, sy, sz;     // shear constants
+  Vec3f org, dir;
+  int kx, ky, kz;    // kz = dominant axis of d; kx, ky swapped to keep winding when d[kz] < 0
+  float sx, sy, sz;  // shear constants
 };
 
 RAYCODE_HD inline WatertightRay make_watertight_ray(const Ray& r) {
   WatertightRay w;
   w.org = r.org;
+  w.dir = r.dir;
   w.kz = max_dim(abs(r.dir));
   w.kx = (w.kz + 1) % 3;
   w.ky = (w.kx + 1) % 3;
@@ -36,9 +37,20 @@ struct TriangleHit {
   bool hit;
 };
 
-// Closed interval: a hit counts when tmin <= t <= tmax. No epsilon anywhere: edges shared by
-// two triangles are hit by exactly one or both, never by neither (the paper's guarantee);
-// the double-precision fallback recomputes edge functions that round to exactly zero.
+// Closed interval: a hit counts when tmin <= t <= tmax. No epsilon anywhere.
+// Whether the ray meets the triangle is the paper's sheared 2D edge test in float: edges shared
+// by two triangles are hit by exactly one or both, never by neither; the double-precision
+// fallback recomputes edge functions that round to exactly zero.
+// Where it meets it is a separate question with a separate formula. The paper's distance,
+// (u·az + v·bz + w·cz) / det, carries the rounding of the vertices' coordinates relative to the
+// origin, ~2^-24·|v − o| absolute, which for an origin far from the vertices and a near hit is
+// large relative to t; it also under- and overflows for scenes far from unit scale. Instead t is
+// the ray–plane distance n·(v0 − o) / n·d in double: the float inputs are exact in double, each
+// difference of two floats is exact (or off by 2^-53 relative), each product of two of them is
+// exact, so t is within a few 2^-53·|v0 − o| / (|d|·|cos θ|) of the exact distance, and one float
+// rounding of it is the result. The edge test alone decides hit or miss, so watertightness is
+// untouched; the interval test uses the double t, so the returned float t lies in [tmin, tmax]
+// (rounding is monotonic and both ends are floats).
 RAYCODE_HD inline TriangleHit intersect_triangle(const Triangle& tri, const WatertightRay& r,
                                                  float tmin, float tmax) {
   TriangleHit miss{0.f, 0.f, 0.f, false};
@@ -60,18 +72,14 @@ RAYCODE_HD inline TriangleHit intersect_triangle(const Triangle& tri, const Wate
   if ((u < 0.f || v < 0.f || w < 0.f) && (u > 0.f || v > 0.f || w > 0.f)) return miss;
   const float det = u + v + w;
   if (!(det != 0.f)) return miss;  // also rejects NaN
-  const float az = r.sz * a[r.kz], bz = r.sz * b[r.kz], cz = r.sz * c[r.kz];
-  const float t_scaled = u * az + v * bz + w * cz;
-  // Compare t·det against the interval without dividing; flip signs when det < 0.
-  const float sgn = det < 0.f ? -1.f : 1.f;
-  const float ts = t_scaled * sgn, ds = det * sgn;
-  if (!(ts >= tmin * ds) || !(ts <= tmax * ds)) return miss;  // NaN never hits
+  const Vec3d v0(tri.v0);
+  const Vec3d n = cross(Vec3d(tri.v1) - v0, Vec3d(tri.v2) - v0);
+  const double t = dot(n, v0 - Vec3d(r.org)) / dot(n, Vec3d(r.dir));
+  if (!(t >= tmin && t <= tmax)) return miss;  // NaN (a ray in the plane) never hits
+  const float tf = static_cast<float>(t);
+  if (!(tf <= 3.40282347e38f)) return miss;  // beyond float's range: not representable as a hit
   const float rcp = 1.f / det;
-  const float t = t_scaled * rcp;
-  // The division may round t just outside [tmin, tmax] although t·det passed: a hit beyond
-  // the closest one so far would then replace it, so check the value returned.
-  if (!(t >= tmin && t <= tmax)) return miss;
-  return {t, v * rcp, w * rcp, true};
+  return {tf, v * rcp, w * rcp, true};
 }
 
 }  // namespace raycode

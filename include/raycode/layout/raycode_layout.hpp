@@ -54,7 +54,7 @@ NodeArray<RayCodeNode> make_raycode_layout(const BinaryTree& tree, MaskPolicy po
                                            std::vector<uint32_t>* tree_node = nullptr);
 
 // The limits of the 32-byte node, checked before conversion with a one-line Error: at most
-// kRayCodeMaxNodes nodes (24-bit parent index), at most kRayCodeMaxRefs references (31-bit
+// kRayCodeMaxNodes nodes (31-bit child index), at most kRayCodeMaxRefs references (31-bit
 // first reference), 1..kMaxLeafRefs (255) references per leaf (8-bit count).
 void check_raycode_limits(uint64_t node_count, uint64_t ref_count, uint32_t max_leaf_refs);
 

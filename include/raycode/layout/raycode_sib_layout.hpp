@@ -12,7 +12,7 @@
 namespace raycode {
 
 // Why a tree of `node_count` layout nodes, `ref_count` references and at most `max_leaf_refs`
-// references per leaf does not fit the node, as "<value> <what> exceed its limit of <limit>
+// references per leaf does not fit the node, as "<value> <what> exceed its limit of <limit> by <excess>
 // (<field>)"; empty when it fits. Limits: kRayCodeSibMaxNodes layout nodes, kRayCodeSibMaxRefs
 // references, kMaxLeafRefs references per leaf.
 std::string raycode_sib_limit_problem(uint64_t node_count, uint64_t ref_count,

@@ -23,12 +23,13 @@
 // min(tmax, exit) × kSlabFarScale, whose exit part passed at the first test (rounding is
 // monotone), leaving entry_within. dist-trail has no slots: O(1) state per ray, the two
 // registers and the depth; dist-trail-short adds kDistTrailShortSlots (sibling, distance)
-// pairs. Cf. Laine, "Restart trail for stackless BVH traversal" (HPG 2010) for a trail of one bit per
-// level.
-// Layout: the ray-code node (boxes, adjacent children, 24-bit parent links); masks unused.
+// pairs. Cf. Laine, "Restart trail for stackless BVH traversal" (HPG 2010) for a trail of one bit
+// per level. Layout: the ray-code node (boxes, adjacent children, parent links split across each
+// pair); masks unused.
 #include <cstdint>
 
 #include "raycode/core/bits.hpp"
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/limits.hpp"
 #include "raycode/layout/raycode_node.hpp"
@@ -110,6 +111,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
   uint32_t cur = 0;
   for (;;) {
     // Arrive at cur (its box is known to be hit within the current tmax).
+    RAYCODE_DCHECK(cur < n);
     const RayCodeNode* node = &rc.nodes[cur];
     bool fetched = true;  // node's record is read (for the counters only)
     ctr.node_visit();
@@ -121,6 +123,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       // not wait for the box tests (speculation runs ahead), which the branch-free forms
       // (c + bit) forbid.
       const uint32_t c = node->first();
+      RAYCODE_DCHECK(uint64_t(c) + 1 < n);
       ctr.box_test(2);
       record_box_test(ctr, c);
       record_box_test(ctr, c + 1);
@@ -159,6 +162,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
         // Kept: no climb, and stack-dist's test on pop instead of a box test.
         depth = j;
         if (entry_within(tnear, tmax)) break;
+        RAYCODE_DCHECK(cur < n);
         node = &rc.nodes[cur];  // culled: its parent link starts the next climb
         fetched = false;
         continue;
@@ -166,7 +170,8 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       // Climb depth − j levels; the records strictly between are fetched for their links.
       if (depth > j && !fetched) ctr.node_visit();
       for (uint32_t up = depth - j; up > 0;) {
-        cur = node->parent();
+        RAYCODE_DCHECK(node == &rc.nodes[cur] && (cur | 1u) < n);
+        cur = raycode_parent(rc.nodes, cur);  // the pair's link fields (one cache line)
         ctr.parent_step();
         if ((cur | 1u) >= n) return;  // a parent link out of range: corrupted
         if (--up == 0) break;
@@ -180,6 +185,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       // Stale: its box was tested before the closest hit shrank; test it again.
       ctr.box_test();
       record_box_test(ctr, cur);
+      RAYCODE_DCHECK(cur < n);
       node = &rc.nodes[cur];
       fetched = true;
       if (intersect_box(node->box, ray, tmin, tmax).hit) break;

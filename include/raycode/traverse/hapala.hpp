@@ -11,6 +11,7 @@
 // tested when it becomes current, as in the other stackless methods here.
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/raycode_node.hpp"
 #include "raycode/traverse/recording.hpp"
@@ -45,7 +46,9 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
     if (state == State::FromChild) {
       // node is cur's record and cur's subtree is done.
       if (cur == 0) return;
-      const uint32_t p = node->parent();
+      RAYCODE_DCHECK((cur | 1u) < rc.node_count);
+      const uint32_t p = raycode_parent(rc.nodes, cur);
+      RAYCODE_DCHECK(p < rc.node_count);
       node = &rc.nodes[p];
       ctr.node_visit();
       if (cur == node->first_child(code)) {  // near child done: on to the far child
@@ -57,6 +60,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
       }
       continue;
     }
+    RAYCODE_DCHECK(cur < rc.node_count);
     node = &rc.nodes[cur];
     ctr.node_visit();
     ctr.box_test();
@@ -75,7 +79,9 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
     } else {
       // fromSibling done: climb to the parent (fetched, for its own parent index).
       if (--steps == 0) return;
-      cur = node->parent();
+      RAYCODE_DCHECK((cur | 1u) < rc.node_count);
+      cur = raycode_parent(rc.nodes, cur);
+      RAYCODE_DCHECK(cur < rc.node_count);
       node = &rc.nodes[cur];
       ctr.node_visit();
       ctr.parent_step();

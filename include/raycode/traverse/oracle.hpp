@@ -4,9 +4,10 @@
 // closest-hit traversal must test at least these boxes.
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
-#include "raycode/layout/limits.hpp"
 #include "raycode/layout/bvh32.hpp"
+#include "raycode/layout/limits.hpp"
 
 namespace raycode {
 
@@ -17,13 +18,16 @@ RAYCODE_HD inline uint32_t oracle_count(const Bvh32View bvh, const BoxRay& ray, 
   uint32_t stack[kMaxDepth];
   uint32_t sp = 0, cur = 0, count = 1;
   for (;;) {
+    RAYCODE_DCHECK(cur < bvh.node_count);
     const Bvh32Node& n = bvh.nodes[cur];
     if (!n.is_leaf()) {
       const uint32_t c = n.index;
+      RAYCODE_DCHECK(uint64_t(c) + 1 < bvh.node_count);
       const bool h0 = intersect_box(bvh.nodes[c].box, ray, tmin, t_hit).hit;
       const bool h1 = intersect_box(bvh.nodes[c + 1].box, ray, tmin, t_hit).hit;
       count += uint32_t(h0) + uint32_t(h1);
       if (h0 && h1) {
+        RAYCODE_DCHECK(sp < kMaxDepth);
         stack[sp++] = c + 1;
         cur = c;
         continue;

@@ -8,6 +8,7 @@
 // The two methods are this one traversal on two layouts (axis and geo masks).
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/raycode_node.hpp"
 #include "raycode/traverse/recording.hpp"
@@ -16,11 +17,12 @@
 namespace raycode {
 
 // node_visits: nodes made current plus every parent record fetched in S (the parent's mask and
-// child index decide between climbing and the sibling); parent_steps: climbs; box_tests: one per
-// node made current. On a valid tree each node is made current at most once and each parent
-// fetch either climbs (at most once per inner node) or moves to a second child (once per
-// pair), so node_visits <= 2 × node_count − 1; the step guard (2 × node_count + 2) ends the walk
-// on a corrupted tree (e.g. a parent cycle) instead of looping.
+// child index decide between climbing and the sibling; the parent index itself comes from the
+// link fields of the current pair, one cache line, not counted again); parent_steps: climbs;
+// box_tests: one per node made current. On a valid tree each node is made current at most once and
+// each parent fetch either climbs (at most once per inner node) or moves to a second child (once
+// per pair), so node_visits <= 2 × node_count − 1; the step guard (2 × node_count + 2) ends the
+// walk on a corrupted tree (e.g. a parent cycle) instead of looping.
 template <class HitKind, class CountKind, class LeafFn>
 RAYCODE_HD void traverse_raycode(const RayCodeView rc, const BoxRay& ray, float tmin, float& tmax,
                                  LeafFn&& leaf, Counters<CountKind>& ctr) {
@@ -30,6 +32,7 @@ RAYCODE_HD void traverse_raycode(const RayCodeView rc, const BoxRay& ray, float 
   uint32_t cur = 0;
   for (;;) {
     // Arrive at cur: fetch, test its own box against [tmin, tmax] (tmax = closest hit so far).
+    RAYCODE_DCHECK(cur < rc.node_count);
     const RayCodeNode* node = &rc.nodes[cur];
     ctr.node_visit();
     ctr.box_test();
@@ -45,7 +48,9 @@ RAYCODE_HD void traverse_raycode(const RayCodeView rc, const BoxRay& ray, float 
     // S(cur,d): one parent fetch per step; that record also holds the next parent index.
     for (;;) {
       if (cur == 0) return;  // climbed past the root
-      const uint32_t p = node->parent();
+      RAYCODE_DCHECK((cur | 1u) < rc.node_count);
+      const uint32_t p = raycode_parent(rc.nodes, cur);
+      RAYCODE_DCHECK(p < rc.node_count);
       node = &rc.nodes[p];
       ctr.node_visit();
       if (--steps == 0) return;

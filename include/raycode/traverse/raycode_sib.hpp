@@ -16,6 +16,7 @@
 // node numbering (tests/test_raycode_sib.cpp).
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/raycode_sib_node.hpp"
 #include "raycode/traverse/recording.hpp"
@@ -50,6 +51,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
     if (intersect_box(node->box, ray, tmin, tmax).hit) {
       if (!node->is_leaf()) {
         cur = node->first_child(code);  // L(k)
+        RAYCODE_DCHECK(cur < rc.node_count);
         node = &rc.nodes[cur];
         ctr.node_visit();
         continue;
@@ -58,6 +60,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
     }
     if (node->is_first(cur, code)) {  // S(k) = k ^ 1: the sibling, same cache line
       cur ^= 1u;
+      RAYCODE_DCHECK(cur < rc.node_count);
       node = &rc.nodes[cur];
       ctr.node_visit();
       continue;
@@ -68,6 +71,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
       if (p >= rc.node_count) return;  // left the root (or a corrupt parent index)
       ctr.parent_step();
       if (p == 0) return;              // the root's subtree is done
+      RAYCODE_DCHECK((p ^ 1u) < rc.node_count);
       node = &rc.nodes[p ^ 1u];
       ctr.node_visit();
       if (--steps == 0) return;

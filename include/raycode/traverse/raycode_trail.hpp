@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "raycode/core/bits.hpp"
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/limits.hpp"
 #include "raycode/layout/raycode_node.hpp"
@@ -40,6 +41,7 @@ RAYCODE_HD void traverse_raycode_trail(const RayCodeView rc, const BoxRay& ray, 
   uint32_t depth = 0;
   uint32_t cur = 0;
   for (;;) {
+    RAYCODE_DCHECK(cur < rc.node_count);
     const RayCodeNode* node = &rc.nodes[cur];
     ctr.node_visit();
     ctr.box_test();
@@ -56,12 +58,14 @@ RAYCODE_HD void traverse_raycode_trail(const RayCodeView rc, const BoxRay& ray, 
     }
     if (trail == 0) return;  // no sibling pending anywhere: done
     const uint32_t j = highest_bit(trail);
-    // Climb to the path node at depth j; the records of the nodes strictly between are fetched.
+    // Climb to the path node at depth j; the records of the nodes strictly between are fetched
+    // (a parent index is read from the pair's two link fields, one cache line).
     while (depth > j) {
-      cur = node->parent();
+      RAYCODE_DCHECK((cur | 1u) < rc.node_count);
+      cur = raycode_parent(rc.nodes, cur);  // node is cur's record
       ctr.parent_step();
       if (--depth > j) {
-        if (cur >= rc.node_count) return;  // corrupted parent link
+        if ((cur | 1u) >= rc.node_count) return;  // corrupted parent link (or its pair)
         node = &rc.nodes[cur];
         ctr.node_visit();
         if (--steps == 0) return;

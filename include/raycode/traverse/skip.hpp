@@ -5,6 +5,7 @@
 // or shuffled at build time), the same for every ray direction (docs/raycode-method.md).
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/skip_node.hpp"
 #include "raycode/traverse/recording.hpp"
@@ -22,6 +23,8 @@ RAYCODE_HD void traverse_skip(const SkipView skip, const BoxRay& ray, float tmin
   uint32_t k = 0;
   for (uint32_t steps = 2 * n + 2; k < n && steps != 0; --steps) {
     const SkipNode& node = skip.nodes[k];
+    // The loop bound keeps k in range; an inner node's skip index may end the walk (= n).
+    RAYCODE_DCHECK(node.is_leaf() || node.index <= n);
     ctr.node_visit();
     ctr.box_test();
     record_box_test(ctr, k);

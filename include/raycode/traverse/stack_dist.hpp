@@ -4,9 +4,10 @@
 // that it is skipped on pop once a closer hit is known (as in Aila & Laine, HPG 2009).
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
-#include "raycode/layout/limits.hpp"
 #include "raycode/layout/bvh32.hpp"
+#include "raycode/layout/limits.hpp"
 #include "raycode/traverse/recording.hpp"
 #include "raycode/traverse/tags.hpp"
 
@@ -32,6 +33,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
   for (;;) {
     ctr.node_visit();
     record_visit(ctr, cur);
+    RAYCODE_DCHECK(cur < bvh.node_count);
     const Bvh32Node& n = bvh.nodes[cur];
     if (n.is_leaf()) {
       // Leaf: hand its references to the callback; any-hit ends at the first hit.
@@ -39,6 +41,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
     } else {
       // Inner: test both children, descend into the nearer, push the farther.
       const uint32_t c = n.index;
+      RAYCODE_DCHECK(uint64_t(c) + 1 < bvh.node_count);
       ctr.box_test(2);
       record_box_test(ctr, c);
       record_box_test(ctr, c + 1);
@@ -46,6 +49,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
       const SlabHit h1 = intersect_box(bvh.nodes[c + 1].box, ray, tmin, tmax);
       if (h0.hit && h1.hit) {
         const bool second_nearer = h1.tnear < h0.tnear;
+        RAYCODE_DCHECK(sp < kMaxDepth);
         stack[sp++] = {second_nearer ? c : c + 1, second_nearer ? h0.tnear : h1.tnear};
         cur = second_nearer ? c + 1 : c;
         continue;

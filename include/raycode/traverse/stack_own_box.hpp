@@ -4,6 +4,7 @@
 // Order::first_child_bit(node, ray) is 0 to visit child 0 first, 1 for child 1.
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/limits.hpp"
@@ -23,6 +24,7 @@ RAYCODE_HD void traverse_stack_own_box(const Bvh32View bvh, const BoxRay& ray, f
   uint32_t sp = 0;
   uint32_t cur = 0;
   for (;;) {
+    RAYCODE_DCHECK(cur < bvh.node_count);
     const Bvh32Node& n = bvh.nodes[cur];
     ctr.node_visit();
     ctr.box_test();
@@ -31,6 +33,7 @@ RAYCODE_HD void traverse_stack_own_box(const Bvh32View bvh, const BoxRay& ray, f
       if (!n.is_leaf()) {
         // Visit the order's first child now, push the other.
         const uint32_t s = order.first_child_bit(n, ray);
+        RAYCODE_DCHECK(sp < kMaxDepth && uint64_t(n.index) + 1 < bvh.node_count);
         stack[sp++] = n.index + (s ^ 1u);
         cur = n.index + s;
         continue;

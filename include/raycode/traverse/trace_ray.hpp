@@ -34,6 +34,7 @@ struct TraceViews {
   RayCodeSibView raycode_sib;
   const Triangle* ref_tris = nullptr;   // per reference
   const uint32_t* ref_prims = nullptr;  // per reference
+  uint32_t ref_count = 0;               // entries of ref_tris and ref_prims
   const Triangle* tris = nullptr;       // load order (brute)
   uint32_t triangle_count = 0;
   uint64_t seed = 1;                    // stack-random
@@ -47,6 +48,7 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
   float tmax = ray.tmax;
   const bool by_ref = M != Method::Brute;
   TriangleLeaf<HitKind, CountKind> leaf{by_ref ? v.ref_tris : v.tris, by_ref ? v.ref_prims : nullptr,
+                                        by_ref ? v.ref_count : v.triangle_count,
                                         make_watertight_ray(ray), ray.tmin, &hit, &ctr};
   const BoxRay br = make_box_ray(ray);
   if constexpr (M == Method::Brute) {

@@ -2,6 +2,7 @@
 // The leaf callback the tracers hand to every traversal: intersects a leaf's references.
 #include <cstdint>
 
+#include "raycode/core/dcheck.hpp"
 #include "raycode/geom/ray.hpp"
 #include "raycode/geom/watertight.hpp"
 #include "raycode/traverse/tags.hpp"
@@ -10,8 +11,9 @@ namespace raycode {
 
 template <class HitKind, class CountKind>
 struct TriangleLeaf {
-  const Triangle* tris;    // triangle of each reference
-  const uint32_t* prims;   // prim id of each reference (nullptr: the reference is the prim id)
+  const Triangle* tris;   // triangle of each reference
+  const uint32_t* prims;  // prim id of each reference (nullptr: the reference is the prim id)
+  uint32_t ref_count;     // entries of tris (and prims)
   WatertightRay ray;
   float tmin;
   Hit* hit;
@@ -20,6 +22,7 @@ struct TriangleLeaf {
   // Intersects references [first, first + count) within [tmin, tmax]; shrinks tmax to every
   // closer hit; returns whether one was found (any-hit returns at the first).
   RAYCODE_HD bool operator()(uint32_t first, uint32_t count, float& tmax) const {
+    RAYCODE_DCHECK(uint64_t(first) + count <= ref_count);
     bool found = false;
     for (uint32_t i = first; i < first + count; ++i) {
       ctr->tri_test();
