@@ -212,7 +212,7 @@ TEST(SceneErrors, BadFilesGiveOneLineErrorsNamingTheProblem) {
   write_file(dir / "junk.obj", junk);
   expect_error(load("junk.obj"), {"garbage"}, "garbage obj");
   write_file(dir / "junk.ply", junk);
-  expect_error(load("junk.ply"), {"cannot parse"}, "garbage ply");
+  expect_error(load("junk.ply"), {"junk.ply", "not a PLY file"}, "garbage ply");
   // A gzip stream cut short, and a ".gz" that is not gzip at all.
   std::string big;
   for (int i = 0; i < 2000; ++i) big += "v " + std::to_string(i) + " 1 2\n";
@@ -491,6 +491,15 @@ TEST(SceneErrors, PlyBodyMustHoldWhatTheHeaderDeclares) {
   // assimp reads a "Ply" magic too (fuzz_mesh_ply: it hung on such a file), so it is checked.
   write_file(dir / "magic.ply", "Ply\nformat ascii 1.0\n" + head + "0 0 0\n");
   expect_error(load("magic.ply"), {"magic.ply", "line 1", "not 'ply'"}, "Ply magic");
+  // assimp also takes any file with a "ply" token in its first 200 bytes for PLY (fuzz_mesh_ply:
+  // it hung on regress_timeout_stray_magic), so a .ply file must start with the magic.
+  write_file(dir / "stray.ply", std::string("\0?uply\nply\nformat ascii 1.0\n", 28) + head + "0 0 0\n");
+  expect_error(load("stray.ply"), {"stray.ply", "not a PLY file"}, "stray magic");
+  // assimp's header parser hangs on an empty header line (regress_timeout_empty_header_line).
+  write_file(dir / "blank.ply", "ply\nformat ascii 1.0\ncomment x\n\nobj_info y\nend_header\n");
+  expect_error(load("blank.ply"), {"blank.ply", "line 4", "an empty line"}, "empty header line");
+  write_file(dir / "none.ply", "ply\nformat ascii 1.0\nend_header\n");
+  expect_error(load("none.ply"), {"none.ply", "declares no element"}, "no element");
   // And what the walk allows still loads: CRLF lines, tabs, signs, exponents, a trailing blank
   // line.
   write_file(dir / "ok.ply", "ply\r\nformat ascii 1.0\r\n" + head +

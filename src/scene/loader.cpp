@@ -129,14 +129,17 @@ struct PlyLayout {
 // file), and no element may count more instances than the file has bytes after the header.
 // assimp also ends a line at '\r', '\0' or '\f' (and hangs on "comment a\relement ..."), so those
 // are refused inside a line: the layout returned, which check_ply_body walks, is the one assimp
-// reads. Returns no layout for a file that does not start with "ply" (assimp rejects it itself).
+// reads. Returns no layout for a file that is not named .ply.
 std::optional<PlyLayout> check_ply_header(const std::string& name, const char* data, size_t size,
                                           uint64_t file_bytes, const std::string& ext) {
   // assimp takes the magic in any case ("Ply"), so the check does too (the first line must be
   // "ply").
   auto lower = [&](size_t k) { return char(std::tolower(static_cast<unsigned char>(data[k]))); };
-  if (ext != "ply" || size < 3 || lower(0) != 'p' || lower(1) != 'l' || lower(2) != 'y')
-    return std::nullopt;
+  if (ext != "ply") return std::nullopt;
+  // assimp reads any file whose first 200 bytes hold the token "ply" as PLY (and hangs on what
+  // follows a stray one), so a .ply file must start with the magic.
+  if (size < 3 || lower(0) != 'p' || lower(1) != 'l' || lower(2) != 'y')
+    throw Error(fmt::format("{}: not a PLY file (it must start with the line 'ply')", name));
   const std::string_view head(data, std::min<size_t>(size, size_t(1) << 20));
   if (head.find("end_header") == std::string_view::npos)
     throw Error(
@@ -173,9 +176,11 @@ std::optional<PlyLayout> check_ply_header(const std::string& name, const char* d
       if (w.size() != 1 || w[0] != "ply") throw bad(line_no, "the first line is not 'ply'");
       continue;
     }
-    if (w.empty()) continue;
+    // assimp's header parser hangs on an empty header line (fuzz_mesh_ply).
+    if (w.empty()) throw bad(line_no, "an empty line");
     if (w[0] == "end_header") {
       if (w.size() != 1) throw bad(line_no, "text after end_header");
+      if (layout.elements.empty()) throw bad(line_no, "the header declares no element");
       if (max_count > file_bytes - std::min<uint64_t>(file_bytes, at))
         throw bad(count_line,
                   "the element count exceeds the bytes of data (truncated or corrupted file)");
