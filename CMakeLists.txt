@@ -27,6 +27,10 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
+# stb (Debian's libstb-dev): stb_image_write.h and stb_easy_font.h draw and encode the images.
+# Header-only and compiled into raycode (src/render/), so the installed package needs none of it.
+find_path(RAYCODE_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED
+          DOC "the folder of stb_image_write.h (libstb-dev)")
 
 add_compile_options(-Wall -Wextra)
 if(RAYCODE_FUZZ)
@@ -50,6 +54,7 @@ add_library(raycode STATIC ${RAYCODE_SOURCES})
 target_include_directories(raycode PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/cuda)
+target_include_directories(raycode SYSTEM PRIVATE ${RAYCODE_STB_INCLUDE_DIR})
 target_link_libraries(raycode PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                       PRIVATE assimp::assimp ZLIB::ZLIB)
 # No contraction of a*b - c*d into an FMA, in the library and in every user of its headers: the
@@ -120,6 +125,11 @@ list(REMOVE_ITEM RAYCODE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 add_library(raycode_cli_app STATIC ${RAYCODE_CLI_SOURCES})
 target_include_directories(raycode_cli_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(raycode_cli_app PUBLIC raycode raycode_embree CLI11::CLI11)
+# `raycode report` runs the page script of python/report/ with the checkout's .venv when it is
+# there, else the installed copy (share/raycode/report/) with python3 (docs/report.md).
+target_compile_definitions(raycode_cli_app PRIVATE
+  RAYCODE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  RAYCODE_REPORT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/raycode/report/raycode_report.py")
 add_executable(raycode_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 set_target_properties(raycode_cli PROPERTIES OUTPUT_NAME raycode RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(raycode_cli PRIVATE raycode_cli_app)
@@ -161,6 +171,7 @@ if(RAYCODE_TESTS)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/tests/support.cpp)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_include_directories(${name} SYSTEM PRIVATE ${RAYCODE_STB_INCLUDE_DIR})  # stb_image.h
     target_link_libraries(${name} PRIVATE raycode raycode_embree GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE
       RAYCODE_SHARED_SCENES="${RAYCODE_SHARED_SCENES}"
@@ -206,6 +217,8 @@ install(TARGETS ${RAYCODE_EXPORTED} EXPORT raycode-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS raycode_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/raycode DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/python/report/raycode_report.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/raycode/report)
 set(RAYCODE_CONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/raycode)
 install(EXPORT raycode-targets NAMESPACE raycode:: DESTINATION ${RAYCODE_CONFIG_DIR})
 configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/raycode-config.cmake.in

@@ -6,7 +6,7 @@ PACKAGES := $(shell grep -v '^\#' scripts/debian-packages.txt)
 VENV     := .venv
 PY       := $(VENV)/bin/python
 
-.PHONY: all deps venv configure build test test-sanitize test-tsan fuzz-smoke demo bench clean format
+.PHONY: all deps venv configure build test test-sanitize test-tsan fuzz-smoke demo bench report clean format
 
 all: build
 
@@ -77,6 +77,14 @@ fuzz-smoke: | deps
 
 demo: build
 	./scripts/demo.sh $(BUILD)/bin/raycode out/demo
+
+# The full study of docs/report.md on the benchmark scenes beside the checkout (the procedural
+# scenes when that folder is absent): out/report/index.html and results.json.
+SHARED_SCENES ?= ../shared/scenes
+REPORT_SCENES := $(wildcard $(SHARED_SCENES)/*.obj.gz $(SHARED_SCENES)/*.ply.gz)
+REPORT_OUT    ?= out/report
+report: build venv
+	$(BUILD)/bin/raycode report $(foreach s,$(REPORT_SCENES),--scene $(s)) --out $(REPORT_OUT) $(REPORT_ARGS)
 
 bench: build
 	$(BUILD)/bin/raycode bench

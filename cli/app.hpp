@@ -9,7 +9,7 @@
 
 namespace raycode::cli {
 
-// The app with its subcommands (info, rays, trace, bench).
+// The app with its subcommands (info, rays, trace, bench, render, report).
 struct CliApp {
   CliApp();
   CliApp(const CliApp&) = delete;

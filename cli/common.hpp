@@ -27,6 +27,8 @@ Command add_info_command(CLI::App& app);
 Command add_rays_command(CLI::App& app);
 Command add_trace_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
+Command add_render_command(CLI::App& app);
+Command add_report_command(CLI::App& app);
 
 // "x,y,z" → Vec3f; throws Error naming the option on anything else.
 Vec3f parse_vec3(const std::string& text, const std::string& option);

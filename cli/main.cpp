@@ -1,4 +1,4 @@
-// raycode: the command-line tool: info, rays, trace, bench.
+// raycode: the command-line tool: info, rays, trace, bench, render, report.
 // Every error ends as one line "raycode: error: <message>" on stderr and exit code 1
 // (CLI11's own exit code for command-line parse errors); never a crash.
 #include <csignal>

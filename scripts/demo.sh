@@ -29,5 +29,11 @@ done
 step "raycode bench $SCENE (quick: 160x120 rays per kind)"
 "$RAYCODE" bench "$SCENE" --width 160 --height 120 --repeat 2 --json "$OUT/bench.json"
 
+step "raycode render $SCENE: the shaded image and a heat map of raycode-geo's box tests (${W}x${H})"
+"$RAYCODE" render "$SCENE" --width "$W" --height "$H" --out "$OUT/shaded.png"
+"$RAYCODE" render "$SCENE" --width "$W" --height "$H" --method raycode-geo --heat box_tests \
+  --out "$OUT/heat_box_tests.png"
+
 step "outputs in $OUT"
 ls -l "$OUT"
+printf '\nimages: %s %s\n' "$OUT/shaded.png" "$OUT/heat_box_tests.png"

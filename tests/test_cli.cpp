@@ -3,15 +3,18 @@
 #include <gtest/gtest.h>
 #include <fmt/format.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "raycode/npy.hpp"
 #include "raycode/raygen.hpp"
+#include "raycode/render.hpp"
 #include "raycode/trace.hpp"
 #include "support.hpp"
 
@@ -212,6 +215,36 @@ TEST(Cli, BadInputsFailWithOneLine) {
   expect_clean_failure(run_cli("frobnicate", dir), "frobnicate", "unknown subcommand");
 }
 
+TEST(Cli, ReportChecksItsInputsBeforeAnyWork) {
+  const fs::path dir = test::temp_dir("cli_report_bad");
+  const fs::path out = dir / "report";
+  const auto report = [&](const std::string& args) {
+    return run_cli(fmt::format("report --quick --scene proc:soup:200 --out {} {}", q(out), args), dir);
+  };
+  expect_clean_failure(report("--methods stack-dist,warp-drive"), "warp-drive", "unknown method");
+  expect_clean_failure(report("--builder sah,octree"), "octree", "unknown builder");
+  expect_clean_failure(report("--inside 1,2"), "--inside", "malformed point");
+  expect_clean_failure(report("--inside nan,0,0"), "finite", "NaN point");
+  expect_clean_failure(report("--eye 0,0"), "--eye", "malformed camera");
+  expect_clean_failure(
+      run_cli(fmt::format("report --quick --scene {} --out {}", q(dir / "absent.obj"), q(out)), dir),
+      "absent.obj", "unreadable scene");
+  EXPECT_FALSE(fs::exists(out)) << "nothing is written before the inputs are checked";
+  // An output folder it cannot make: a path under a regular file.
+  std::ofstream(dir / "file.txt") << "x";
+  expect_clean_failure(
+      run_cli(fmt::format("report --quick --scene proc:soup:200 --out {}", q(dir / "file.txt" / "r")), dir),
+      "--out", "output under a file");
+  // No Python with matplotlib: said before the measurements start.
+  const std::string no_python =
+      fmt::format("env RAYCODE_REPORT_PYTHON={} '{}' report --quick --scene proc:soup:200 --out {} >{} 2>{}",
+                  q(dir / "no-such-python"), RAYCODE_CLI_PATH, q(out), q(dir / "o.txt"), q(dir / "e.txt"));
+  const int status = std::system(no_python.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+  EXPECT_NE(slurp(dir / "e.txt").find("matplotlib"), std::string::npos) << slurp(dir / "e.txt");
+  EXPECT_FALSE(fs::exists(out / "results.json"));
+}
+
 TEST(Cli, HostileOptionsFailWithOneLine) {
   const fs::path dir = test::temp_dir("cli_hostile_opts");
   const fs::path rays = dir / "r.npy";
@@ -289,4 +322,95 @@ TEST(Cli, OutputsAreCheckedFirstAndReplacedWhole) {
   EXPECT_EQ(slurp(dir / "h.npy"), before);
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+namespace {
+
+// The width and height of a PNG file from its IHDR chunk (after the 8-byte magic, the chunk's
+// length and type); nullopt when the file does not start like a PNG.
+std::optional<std::pair<uint32_t, uint32_t>> png_size(const std::string& bytes) {
+  if (bytes.size() < 24 || bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) != 0 ||
+      bytes.compare(12, 4, "IHDR") != 0)
+    return std::nullopt;
+  auto be32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (size_t k = 0; k < 4; ++k) v = (v << 8) | uint8_t(bytes[at + k]);
+    return v;
+  };
+  return std::pair{be32(16), be32(20)};
+}
+
+}  // namespace
+
+TEST(Cli, RenderWritesShadedAndHeatImages) {
+  const fs::path dir = test::temp_dir("cli_render");
+  RunResult r = run_cli(fmt::format("render {} --width 40 --height 30 --ao-samples 4 --out {}", kScene,
+                                    q(dir / "shaded.png")), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("shaded.png: 40x30"), std::string::npos) << r.out;
+  auto size = png_size(slurp(dir / "shaded.png"));
+  ASSERT_TRUE(size);
+  EXPECT_EQ(*size, std::pair(40u, 30u));
+  for (const char* q_id : {"box_tests", "node_visits", "tri_tests"}) {
+    const fs::path out = dir / fmt::format("heat_{}.png", q_id);
+    r = run_cli(fmt::format("render {} --width 40 --height 30 --method raycode-geo --builder sbvh --heat {} --out {}",
+                            kScene, q_id, q(out)),
+                dir);
+    ASSERT_EQ(r.rc, 0) << q_id << ": " << r.err;
+    const uint32_t width = 40 + heat_bar_width(30, heat_quantity_label(parse_heat_quantity(q_id)));
+    EXPECT_NE(r.out.find(fmt::format("{}x30 heat map", width)), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("mean"), std::string::npos) << r.out;
+    size = png_size(slurp(out));
+    ASSERT_TRUE(size) << q_id;
+    EXPECT_EQ(*size, std::pair(width, 30u)) << q_id;
+  }
+  r = run_cli(fmt::format("render {} --width 40 --height 30 --heat box_tests --scale-max 7.5 --out {}", kScene,
+                          q(dir / "scaled.png")), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("scale 0..7.5"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RenderChecksItsInputsBeforeLoading) {
+  const fs::path dir = test::temp_dir("cli_render_bad");
+  const std::string out = q(dir / "img.png");
+  // An absent scene is named only when every option is good: the options are checked first.
+  const std::string absent = q(dir / "absent.obj");
+  const auto render = [&](const std::string& args) {
+    return run_cli(fmt::format("render {} {}", absent, args), dir);
+  };
+  expect_clean_failure(render("--method warp-drive --out " + out), "warp-drive", "unknown method");
+  expect_clean_failure(render("--method all --out " + out), "one method", "--method all");
+  expect_clean_failure(render("--builder octree --out " + out), "octree", "unknown builder");
+  expect_clean_failure(render("--heat parent_steps --out " + out), "box_tests", "unknown heat quantity");
+  expect_clean_failure(render("--heat box_tests --scale-max 0 --out " + out), "--scale-max", "zero scale");
+  expect_clean_failure(render("--width 0 --out " + out), "positive", "zero width");
+  expect_clean_failure(render("--width 65536 --height 65536 --out " + out), "too many", "absurd size");
+  expect_clean_failure(render("--width 30000 --height 30000 --heat tri_tests --out " + out), "too large",
+                       "a PNG past stb's limits");
+  expect_clean_failure(render("--threads 70000 --out " + out), "maximum of 65536", "too many threads");
+  expect_clean_failure(render("--eye 1,2 --out " + out), "--eye", "malformed --eye");
+  expect_clean_failure(render("--out " + q(dir / "img.jpg")), ".png", "--out not .png");
+  expect_clean_failure(render("--out " + q(dir / "absent" / "img.png")), "absent", "--out in a missing folder");
+  fs::create_directory(dir / "folder.png");
+  expect_clean_failure(render("--out " + q(dir / "folder.png")), "folder", "--out a folder");
+  if (::geteuid() != 0) {  // root writes anywhere
+    const fs::path locked = dir / "locked";
+    fs::create_directory(locked);
+    fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
+    expect_clean_failure(render("--out " + q(locked / "img.png")), "cannot write", "--out in a read-only folder");
+    fs::permissions(locked, fs::perms::owner_all);
+    EXPECT_TRUE(fs::is_empty(locked));
+    fs::remove(locked);
+  }
+  expect_clean_failure(run_cli(fmt::format("render {} --width 8 --height 8 --out {}", absent, out), dir),
+                       "absent.obj", "unreadable scene");
+  expect_clean_failure(run_cli("render --width 8 --height 8", dir), "--out", "no --out");
+  // After loading: a camera primary_rays refuses, before the build.
+  expect_clean_failure(run_cli(fmt::format("render proc:soup --fov 180 --out {}", out), dir), "--fov", "fov 180");
+  expect_clean_failure(run_cli(fmt::format("render proc:soup --eye 1,1,1 --at 1,1,1 --out {}", out), dir),
+                       "non-zero", "eye == at");
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name == "stdout.txt" || name == "stderr.txt" || name == "folder.png") << "written: " << name;
+  }
 }

@@ -16,6 +16,11 @@ Method parse_method(std::string_view id);
 // The one error for a Method value outside the table, whoever meets it (CPU tracer, GPU
 // launcher, layout queries): raycode::Error "unknown method N (valid: 0..9)".
 [[noreturn]] void throw_unknown_method(Method m);
+// The family a method belongs to, for grouping in reports: "stack" (stack-dist, stack-axis),
+// "naive" (stack-naive, stack-random: no order at all), "skip" (skip-fixed, skip-random),
+// "raycode" (raycode-axis, raycode-geo, raycode-sib), "trail" (raycode-trail, dist-trail,
+// dist-trail-short), "automaton" (hapala), "reference" (brute).
+std::string_view method_family(Method m);
 // "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo"; "none" for brute's.
 std::string_view layout_id(Layout l);
 // Every method, brute first.

@@ -48,6 +48,17 @@ struct RayGenOptions {
   std::optional<float> ao_distance;  // ao: default default_ao_distance
 };
 
+// The limits of every ray set and image: throws Error unless width, height and spp are positive
+// and width·height·spp <= 2^31 rays.
+void check_ray_grid(uint32_t width, uint32_t height, uint32_t spp = 1);
+
+// n unit directions spread evenly over the sphere: the Fibonacci lattice (equal steps in z, the
+// golden angle in longitude, so each point stands for an equal area; Á. González, "Measurement
+// of areas on a sphere using Fibonacci and latitude–longitude lattices", Math. Geosci. 2010).
+std::vector<Vec3f> fibonacci_directions(uint32_t n);
+// The 8 octant diagonals (±1, ±1, ±1)/√3, in ray-code order (bit k set: axis k negative).
+std::vector<Vec3f> octant_diagonals();
+
 // Primary rays: row-major from the top-left pixel, spp consecutive samples per pixel; unit
 // directions, tmin 0, tmax inf. Pixel centres when spp == 1.
 std::vector<Ray> primary_rays(const Camera& cam, uint32_t width, uint32_t height, uint32_t spp = 1,

@@ -16,6 +16,8 @@ namespace raycode {
 // Means over all rays of a set, and nearest-rank percentiles.
 struct CounterSummary {
   double node_visits = 0, box_tests = 0, tri_tests = 0, parent_steps = 0;
+  // box_tests split by outcome (BoxOutcome): they sum to box_tests.
+  double box_entered = 0, box_beside = 0, box_behind = 0, box_beyond = 0;
   std::optional<double> oracle;                // closest-hit runs only
   std::optional<double> box_tests_per_oracle;  // mean(box tests) / mean(oracle)
   uint32_t box_tests_p50 = 0, box_tests_p90 = 0, box_tests_p99 = 0;

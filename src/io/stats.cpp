@@ -22,13 +22,16 @@ uint32_t percentile(std::span<const uint32_t> values, double q) {
 CounterSummary summarize_counters(std::span<const RayCounters> c, std::span<const uint32_t> oracle) {
   CounterSummary s;
   if (c.empty()) return s;
-  double nv = 0, bt = 0, tt = 0, ps = 0;
+  double nv = 0, bt = 0, tt = 0, ps = 0, beside = 0, behind = 0, beyond = 0;
   std::vector<uint32_t> box(c.size()), node(c.size());
   for (size_t i = 0; i < c.size(); ++i) {
     nv += c[i].node_visits;
     bt += c[i].box_tests;
     tt += c[i].tri_tests;
     ps += c[i].parent_steps;
+    beside += c[i].box_beside;
+    behind += c[i].box_behind;
+    beyond += c[i].box_beyond;
     box[i] = c[i].box_tests;
     node[i] = c[i].node_visits;
   }
@@ -37,6 +40,10 @@ CounterSummary summarize_counters(std::span<const RayCounters> c, std::span<cons
   s.box_tests = bt / n;
   s.tri_tests = tt / n;
   s.parent_steps = ps / n;
+  s.box_beside = beside / n;
+  s.box_behind = behind / n;
+  s.box_beyond = beyond / n;
+  s.box_entered = (bt - beside - behind - beyond) / n;
   if (!oracle.empty()) {
     double o = 0;
     for (uint32_t x : oracle) o += x;
@@ -72,6 +79,10 @@ nlohmann::json to_json(const CounterSummary& s) {
       {"box_tests", s.box_tests},
       {"tri_tests", s.tri_tests},
       {"parent_steps", s.parent_steps},
+      {"box_entered", s.box_entered},
+      {"box_beside", s.box_beside},
+      {"box_behind", s.box_behind},
+      {"box_beyond", s.box_beyond},
       {"oracle", s.oracle ? nlohmann::json(*s.oracle) : nlohmann::json()},
       {"box_tests_per_oracle", s.box_tests_per_oracle ? nlohmann::json(*s.box_tests_per_oracle) : nlohmann::json()},
       {"box_tests_p50", s.box_tests_p50},

@@ -11,11 +11,16 @@
 #include "raycode/core/error.hpp"
 #include "raycode/core/rng.hpp"
 #include "raycode/trace.hpp"
+#include "rays/sampling.hpp"
 
 namespace raycode {
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
+using detail::cosine_hemisphere;
+using detail::facing_normal;
+using detail::kPi;
+using detail::onb;
+using detail::ray_rng;
 
 constexpr std::array<std::pair<RayKind, std::string_view>, 6> kKinds = {{
     {RayKind::Primary, "primary"},
@@ -26,47 +31,13 @@ constexpr std::array<std::pair<RayKind, std::string_view>, 6> kKinds = {{
     {RayKind::Inside, "inside"},
 }};
 
-// One PCG32 stream per ray (core/rng.hpp), so sets do not depend on threading: the state and
-// the stream are splitmix64 hashes of (seed, index).
-Pcg32 ray_rng(uint64_t seed, uint64_t index) {
-  return Pcg32(splitmix64(seed ^ splitmix64(index)), splitmix64(index ^ 0xDA3E39CB94B95BDBull));
-}
-
 float max_abs(Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
-
-// An orthonormal basis with w = n (Duff et al., "Building an orthonormal basis, revisited",
-// JCGT 2017).
-void onb(Vec3f n, Vec3f& u, Vec3f& v) {
-  const float s = std::copysign(1.f, n.z);
-  const float a = -1.f / (s + n.z);
-  const float b = n.x * n.y * a;
-  u = {1.f + s * n.x * n.x * a, s * b, -s * n.x};
-  v = {b, s + n.y * n.y * a, -n.y};
-}
 
 Vec3f uniform_sphere(Pcg32& rng) {
   const float z = 1.f - 2.f * rng.uniform();
   const float r = std::sqrt(std::max(0.f, 1.f - z * z));
   const float phi = 2.f * kPi * rng.uniform();
   return {r * std::cos(phi), r * std::sin(phi), z};
-}
-
-// Cosine-weighted about n (Malley's method: a uniform disk point lifted to the hemisphere).
-Vec3f cosine_hemisphere(Vec3f n, Pcg32& rng) {
-  const float r = std::sqrt(rng.uniform());
-  const float phi = 2.f * kPi * rng.uniform();
-  const float x = r * std::cos(phi), y = r * std::sin(phi);
-  const float z = std::sqrt(std::max(0.f, 1.f - x * x - y * y));
-  Vec3f u, v;
-  onb(n, u, v);
-  return normalize(u * x + v * y + n * z);
-}
-
-void check_size(uint32_t width, uint32_t height, uint32_t spp) {
-  if (width == 0 || height == 0) throw Error("rays: width and height must be positive");
-  if (spp == 0) throw Error("rays: spp must be positive");
-  if (uint64_t(width) * height * spp > (uint64_t(1) << 31))
-    throw Error(fmt::format("rays: {}x{}x{} rays are too many (limit 2^31)", width, height, spp));
 }
 
 Vec3f checked_unit(Vec3f d, const char* what) {
@@ -131,6 +102,13 @@ RayKind parse_ray_kind(std::string_view id) {
 
 bool is_secondary(RayKind k) { return k == RayKind::Ao || k == RayKind::Diffuse || k == RayKind::Shadow; }
 
+void check_ray_grid(uint32_t width, uint32_t height, uint32_t spp) {
+  if (width == 0 || height == 0) throw Error("rays: width and height must be positive");
+  if (spp == 0) throw Error("rays: spp must be positive");
+  if (uint64_t(width) * height * spp > (uint64_t(1) << 31))
+    throw Error(fmt::format("rays: {}x{}x{} rays are too many (limit 2^31)", width, height, spp));
+}
+
 Camera default_camera(const Box3f& b) {
   if (b.is_empty()) return {{0.f, 0.f, -1.f}, {0.f, 0.f, 0.f}, {0.f, 1.f, 0.f}, 65.f};
   const Vec3f e = b.extent(), c = b.center();
@@ -154,9 +132,28 @@ Vec3f default_light(const Box3f& b) {
 
 float default_ao_distance(const Box3f& b) { return b.is_empty() ? 1.f : 0.1f * length(b.extent()); }
 
+std::vector<Vec3f> fibonacci_directions(uint32_t n) {
+  std::vector<Vec3f> d(n);
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (uint32_t i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;  // cell centres: no point on a pole
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = golden * i;
+    d[i] = {float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)};
+  }
+  return d;
+}
+
+std::vector<Vec3f> octant_diagonals() {
+  std::vector<Vec3f> d;
+  const float s = 1.f / std::sqrt(3.f);
+  for (uint32_t c = 0; c < 8; ++c) d.push_back({c & 1 ? -s : s, c & 2 ? -s : s, c & 4 ? -s : s});
+  return d;
+}
+
 std::vector<Ray> primary_rays(const Camera& cam, uint32_t width, uint32_t height, uint32_t spp,
                               uint64_t seed) {
-  check_size(width, height, spp);
+  check_ray_grid(width, height, spp);
   if (!is_finite(cam.eye) || !is_finite(cam.at)) throw Error("rays: camera eye and at must be finite");
   const Vec3f fwd = checked_unit(cam.at - cam.eye, "at - eye");
   const Vec3f up0 = checked_unit(cam.up, "--up");
@@ -195,11 +192,11 @@ std::vector<Ray> generate_rays(const Scene& scene, const Accel& accel, const Ray
     case RayKind::Primary:
       return primary_rays(o.camera.value_or(default_camera(b)), o.width, o.height, o.spp, o.seed);
     case RayKind::Dir:
-      check_size(o.width, o.height, 1);
+      check_ray_grid(o.width, o.height, 1);
       if (b.is_empty()) throw Error("rays: dir rays need a non-empty scene");
       return dir_rays(b, o.dir, o.width, o.height);
     case RayKind::Inside:
-      check_size(o.width, o.height, 1);
+      check_ray_grid(o.width, o.height, 1);
       return inside_rays(o.origin.value_or(b.center()), o.width * o.height, o.seed);
     default: break;
   }
@@ -226,12 +223,8 @@ std::vector<Ray> generate_rays(const Scene& scene, const Accel& accel, const Ray
       rays.push_back({p, secondary_tmin(p, r.org, d), d, 1.f});
       continue;
     }
-    const Triangle& tri = scene.triangles[hits[i].prim];
-    Vec3f n = cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
-    const float nl = length(n);
-    if (!(nl > 0.f) || !std::isfinite(nl)) continue;  // degenerate triangle (watertight hit on an edge)
-    n = n / nl;
-    if (dot(n, r.dir) > 0.f) n = -n;  // face the incoming ray
+    Vec3f n;
+    if (!facing_normal(scene.triangles[hits[i].prim], r.dir, n)) continue;
     Pcg32 rng = ray_rng(o.seed ^ 0xA0A0A0A0ull, i);
     const Vec3f d = cosine_hemisphere(n, rng);
     rays.push_back({p, secondary_tmin(p, r.org, d), d, o.kind == RayKind::Ao ? ao : INFINITY});

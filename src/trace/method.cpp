@@ -30,6 +30,26 @@ std::string_view method_id(Method m) {
   return "?";
 }
 
+std::string_view method_family(Method m) {
+  switch (m) {
+    case Method::Brute: return "reference";
+    case Method::StackDist:
+    case Method::StackAxis: return "stack";
+    case Method::StackNaive:
+    case Method::StackRandom: return "naive";
+    case Method::SkipFixed:
+    case Method::SkipRandom: return "skip";
+    case Method::RaycodeAxis:
+    case Method::RaycodeGeo:
+    case Method::RaycodeSib: return "raycode";
+    case Method::RaycodeTrail:
+    case Method::DistTrail:
+    case Method::DistTrailShort: return "trail";
+    case Method::Hapala: return "automaton";
+  }
+  throw_unknown_method(m);
+}
+
 Method parse_method(std::string_view id) {
   for (const auto& [m, mid] : kMethods)
     if (mid == id) return m;

@@ -101,7 +101,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
                                           float& tmax, LeafFn&& leaf, Counters<CountKind>& ctr) {
   const uint32_t n = rc.node_count;
   if (n == 0) return;
-  ctr.box_test();
+  ctr.box_test(rc.nodes[0].box, ray, tmin, tmax);
   record_box_test(ctr, 0);
   if (!intersect_box(rc.nodes[0].box, ray, tmin, tmax).hit) return;
   uint32_t steps = 2 * n + 2;
@@ -124,7 +124,8 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       // (c + bit) forbid.
       const uint32_t c = node->first();
       RAYCODE_DCHECK(uint64_t(c) + 1 < n);
-      ctr.box_test(2);
+      ctr.box_test(rc.nodes[c].box, ray, tmin, tmax);
+      ctr.box_test(rc.nodes[c + 1].box, ray, tmin, tmax);
       record_box_test(ctr, c);
       record_box_test(ctr, c + 1);
       const SlabHit h0 = intersect_box(rc.nodes[c].box, ray, tmin, tmax);
@@ -183,10 +184,10 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       cur ^= 1u;  // the pending sibling
       if (!was_stale) break;  // its box test still holds: the closest hit has not shrunk
       // Stale: its box was tested before the closest hit shrank; test it again.
-      ctr.box_test();
-      record_box_test(ctr, cur);
       RAYCODE_DCHECK(cur < n);
       node = &rc.nodes[cur];
+      ctr.box_test(node->box, ray, tmin, tmax);
+      record_box_test(ctr, cur);
       fetched = true;
       if (intersect_box(node->box, ray, tmin, tmax).hit) break;
       ctr.node_visit();  // missed: culled, its record read

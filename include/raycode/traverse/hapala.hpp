@@ -30,7 +30,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
   // The root has no sibling: test it, then start the automaton at its near child.
   const RayCodeNode* node = &rc.nodes[0];
   ctr.node_visit();
-  ctr.box_test();
+  ctr.box_test(node->box, ray, tmin, tmax);
   record_box_test(ctr, 0);
   if (!intersect_box(node->box, ray, tmin, tmax).hit) return;
   if (node->is_leaf()) {
@@ -63,7 +63,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
     RAYCODE_DCHECK(cur < rc.node_count);
     node = &rc.nodes[cur];
     ctr.node_visit();
-    ctr.box_test();
+    ctr.box_test(node->box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     const bool hit = intersect_box(node->box, ray, tmin, tmax).hit;
     if (hit && !node->is_leaf()) {

@@ -45,7 +45,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
   for (;;) {
     // Arrive at cur (its record `node` already fetched): test its own box against
     // [tmin, tmax] (tmax = closest hit so far).
-    ctr.box_test();
+    ctr.box_test(node->box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     if (--steps == 0) return;
     if (intersect_box(node->box, ray, tmin, tmax).hit) {

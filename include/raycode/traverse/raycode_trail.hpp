@@ -44,7 +44,7 @@ RAYCODE_HD void traverse_raycode_trail(const RayCodeView rc, const BoxRay& ray, 
     RAYCODE_DCHECK(cur < rc.node_count);
     const RayCodeNode* node = &rc.nodes[cur];
     ctr.node_visit();
-    ctr.box_test();
+    ctr.box_test(node->box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     if (--steps == 0) return;
     if (intersect_box(node->box, ray, tmin, tmax).hit) {

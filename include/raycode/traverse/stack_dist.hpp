@@ -20,7 +20,7 @@ template <class HitKind, class CountKind, class LeafFn>
 RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, float tmin,
                                     float& tmax, LeafFn&& leaf, Counters<CountKind>& ctr) {
   if (bvh.node_count == 0) return;
-  ctr.box_test();
+  ctr.box_test(bvh.nodes[0].box, ray, tmin, tmax);
   record_box_test(ctr, 0);
   if (!intersect_box(bvh.nodes[0].box, ray, tmin, tmax).hit) return;
   struct Entry {
@@ -42,7 +42,8 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
       // Inner: test both children, descend into the nearer, push the farther.
       const uint32_t c = n.index;
       RAYCODE_DCHECK(uint64_t(c) + 1 < bvh.node_count);
-      ctr.box_test(2);
+      ctr.box_test(bvh.nodes[c].box, ray, tmin, tmax);
+      ctr.box_test(bvh.nodes[c + 1].box, ray, tmin, tmax);
       record_box_test(ctr, c);
       record_box_test(ctr, c + 1);
       const SlabHit h0 = intersect_box(bvh.nodes[c].box, ray, tmin, tmax);

@@ -27,7 +27,7 @@ RAYCODE_HD void traverse_stack_own_box(const Bvh32View bvh, const BoxRay& ray, f
     RAYCODE_DCHECK(cur < bvh.node_count);
     const Bvh32Node& n = bvh.nodes[cur];
     ctr.node_visit();
-    ctr.box_test();
+    ctr.box_test(n.box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     if (intersect_box(n.box, ray, tmin, tmax).hit) {
       if (!n.is_leaf()) {

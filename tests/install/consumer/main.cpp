@@ -1,13 +1,18 @@
-// Uses only the installed public headers: one triangle, the SAH accel, one ray straight at it.
+// Uses only the installed public headers: one triangle, the SAH accel, one ray straight at it;
+// then a small shaded image written as a PNG (stb is inside the library: nothing to link).
 #include <raycode/accel.hpp>
+#include <raycode/image.hpp>
+#include <raycode/render.hpp>
 #include <raycode/scene.hpp>
 #include <raycode/trace.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
-int main() {
+int main(int, char** argv) {
   using namespace raycode;
   Scene scene;
   scene.name = "consumer";
@@ -22,5 +27,16 @@ int main() {
     return 1;
   }
   std::printf("raycode_consumer: t = %g, triangle %u\n", hits[0].t, hits[0].prim);
+  const Image image = render_shaded(scene, accel, {{0.f, 0.f, 0.f}, {0.f, 0.f, 1.f}}, 16, 12);
+  // Beside the executable: a folder of this build tree only.
+  const std::filesystem::path png = std::filesystem::absolute(argv[0]).parent_path() / "consumer.png";
+  write_png(png.string(), image);
+  const auto bytes = std::filesystem::file_size(png);
+  std::filesystem::remove(png);
+  if (bytes < 8) {
+    std::fprintf(stderr, "raycode_consumer: %s holds %ju bytes\n", png.c_str(), uintmax_t(bytes));
+    return 1;
+  }
+  std::printf("raycode_consumer: 16x12 image, %ju bytes of PNG\n", uintmax_t(bytes));
   return 0;
 }

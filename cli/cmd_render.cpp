@@ -1,0 +1,144 @@
+// raycode render [SCENE] [--eye/--at/--up/--fov/--width/--height] [--method ID] [--builder B]
+//                [--heat box_tests|node_visits|tri_tests] [--scale-max V] [--ao-samples N]
+//                [--threads T] --out IMG.png
+// The shaded image (normal colour × headlight × ambient occlusion) or, with --heat, a heat map
+// of one per-ray counter of --method's counting run on the primary rays, with its colour bar
+// (docs/render.md).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <numeric>
+#include <optional>
+
+#include "common.hpp"
+#include "progress.hpp"
+#include "raycode/core/error.hpp"
+#include "raycode/image.hpp"
+#include "raycode/raygen.hpp"
+#include "raycode/render.hpp"
+#include "raycode/trace.hpp"
+
+namespace raycode::cli {
+namespace {
+
+struct RenderArgs {
+  std::string scene = kDefaultScene;
+  std::string out;
+  std::string eye, at, up;
+  float fov = 65.f;
+  uint32_t width = 640, height = 480;
+  std::string method = "stack-dist", builder = "sah", heat;
+  std::optional<float> scale_max;
+  uint32_t ao_samples = 16;
+  std::string threads = "0";  // parse_thread_count: one message for every count out of range
+};
+
+bool ends_with_png(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".png";
+}
+
+int run_render(const RenderArgs& a) {
+  // Every option is checked before the scene is loaded.
+  if (!ends_with_png(a.out))
+    throw Error(fmt::format("--out {}: the image must be a .png file", a.out));
+  check_output_path(a.out);
+  if (a.method.find(',') != std::string::npos || a.method == "all")
+    throw Error(fmt::format("--method {}: render takes one method id", a.method));
+  const Method method = parse_method(a.method);
+  const Builder builder = parse_builder(a.builder);
+  std::optional<HeatQuantity> heat;
+  if (!a.heat.empty()) heat = parse_heat_quantity(a.heat);
+  if (a.scale_max && !(std::isfinite(*a.scale_max) && *a.scale_max > 0.f))
+    throw Error(fmt::format("--scale-max must be finite and positive, not {}", *a.scale_max));
+  if (a.scale_max && !heat) throw Error("--scale-max is for heat maps: give --heat too");
+  const uint32_t threads = parse_thread_count(a.threads, "--threads");
+  // The limits of the rays (check_ray_grid: the AO rays count too) and of the PNG file.
+  check_ray_grid(a.width, a.height, heat ? 1u : std::max(1u, a.ao_samples));
+  const std::string label = heat ? std::string(heat_quantity_label(*heat)) : std::string();
+  const uint64_t image_width = uint64_t(a.width) + (heat ? heat_bar_width(a.height, label) : 0);
+  check_png_size(image_width, a.height);
+  std::optional<Vec3f> eye, at, up;
+  if (!a.eye.empty()) eye = parse_vec3(a.eye, "--eye");
+  if (!a.at.empty()) at = parse_vec3(a.at, "--at");
+  if (!a.up.empty()) up = parse_vec3(a.up, "--up");
+
+  const Scene scene = load_scene_cli(a.scene);
+  Camera cam = default_camera(scene.bounds());
+  if (eye) cam.eye = *eye;
+  if (at) cam.at = *at;
+  if (up) cam.up = *up;
+  cam.fov_deg = a.fov;
+  (void)primary_rays(cam, 1, 1);  // the camera's errors (primary_rays') before the build
+  const Accel accel = build_accel_cli(scene, builder, {method});
+  check_method(accel, method);
+
+  Image image;
+  std::string what;
+  if (heat) {
+    const std::vector<Ray> rays = primary_rays(cam, a.width, a.height);
+    std::vector<Hit> hits(rays.size());
+    std::vector<RayCounters> counters;
+    {
+      Progress p(fmt::format("tracing {} (counting)", method_id(method)));
+      out_of_memory_is_error("tracing the primary rays", [&] {
+        trace(accel, rays, hits, {.method = method, .mode = HitMode::Closest, .threads = threads},
+              &counters);
+      });
+    }
+    std::vector<uint32_t> values(counters.size());
+    for (size_t i = 0; i < counters.size(); ++i) values[i] = heat_value(counters[i], *heat);
+    const float scale = a.scale_max ? *a.scale_max : heat_scale_max(values);
+    const double mean = std::accumulate(values.begin(), values.end(), 0.0) / double(values.size());
+    image = render_heat_map(values, a.width, a.height, scale, label);
+    what = fmt::format("heat map of {} ({}, {} builder): scale 0..{:g}, mean {:.2f}", label,
+                       method_id(method), builder_id(builder), scale, mean);
+  } else {
+    ShadeOptions o;
+    o.method = method;
+    o.ao_samples = a.ao_samples;
+    o.threads = threads;
+    Progress p(fmt::format("rendering ({}, {} AO samples)", method_id(method), a.ao_samples));
+    image = out_of_memory_is_error(
+        "rendering", [&] { return render_shaded(scene, accel, cam, a.width, a.height, o); });
+    what = fmt::format("shaded image ({}, {} builder, {} AO samples)", method_id(method),
+                       builder_id(builder), a.ao_samples);
+  }
+  write_png(a.out, image);
+  fmt::print("{}: {}x{} {}\n", a.out, image.width, image.height, what);
+  return 0;
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* sub =
+      app.add_subcommand("render", "Render the shaded image or a heat map of the counters (.png)");
+  sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  sub->add_option("--out", a->out, "Output image (.png)")->required();
+  sub->add_option("--eye", a->eye, "Camera position x,y,z (default: from the scene bounds)");
+  sub->add_option("--at", a->at, "Camera target x,y,z (default: the bounds' centre)");
+  sub->add_option("--up", a->up, "Camera up x,y,z (default 0,1,0)");
+  sub->add_option("--fov", a->fov, "Vertical field of view in degrees (default 65)");
+  sub->add_option("--width", a->width, "Image width (default 640)");
+  sub->add_option("--height", a->height, "Image height (default 480)");
+  sub->add_option("--method", a->method, "Method id tracing the image (default stack-dist)");
+  sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
+  sub->add_option("--heat", a->heat,
+                  "box_tests, node_visits or tri_tests: a heat map of that counter per primary ray "
+                  "(the counting run of --method) instead of the shaded image");
+  sub->add_option("--scale-max", a->scale_max,
+                  "Heat map: the counter value at the top of the colour scale (default the 99th "
+                  "percentile, at least 1; values above it saturate)");
+  sub->add_option("--ao-samples", a->ao_samples,
+                  "Shaded image: ambient-occlusion rays per pixel (default 16; 0 = none)");
+  sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");
+  return {sub, [a] { return run_render(*a); }};
+}
+
+}  // namespace raycode::cli
