@@ -15,11 +15,20 @@ option(RAYCODE_BENCH "Build the Google Benchmark suite" ON)
 option(RAYCODE_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; everything instrumented for ASan + UBSan)" OFF)
 set(RAYCODE_CUDA "AUTO" CACHE STRING "Build the CUDA kernels: AUTO (when nvcc is found), ON, OFF")
 set_property(CACHE RAYCODE_CUDA PROPERTY STRINGS AUTO ON OFF)
+option(RAYCODE_PYTHON "Build the Python module raycode._raycode (nanobind; pip install . turns it on)" OFF)
 set(RAYCODE_EMBREE "AUTO" CACHE STRING "Build the Embree 3 comparison peer: AUTO (when found), ON, OFF")
 set_property(CACHE RAYCODE_EMBREE PROPERTY STRINGS AUTO ON OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+
+# The wheel build compiles the library again: ccache, when there is one, makes that cheap.
+if(RAYCODE_PYTHON AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(RAYCODE_CCACHE ccache)
+  if(RAYCODE_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${RAYCODE_CCACHE})
+  endif()
+endif()
 
 find_package(TBB REQUIRED)
 find_package(assimp REQUIRED)
@@ -61,6 +70,10 @@ target_link_libraries(raycode PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_j
 # watertight test's edge functions are antisymmetric only when both products round alike, and
 # the CUDA kernels (--fmad=false below) compute bit for bit what the CPU does.
 target_compile_options(raycode PUBLIC $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
+# The Python module is a shared object that links the static library in.
+if(RAYCODE_PYTHON)
+  set_target_properties(raycode PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # --- CUDA kernels (cuda/ holds thin __global__ wrappers around the shared headers) --------
 set(RAYCODE_HAVE_CUDA OFF)
@@ -133,6 +146,11 @@ target_compile_definitions(raycode_cli_app PRIVATE
 add_executable(raycode_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 set_target_properties(raycode_cli PROPERTIES OUTPUT_NAME raycode RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(raycode_cli PRIVATE raycode_cli_app)
+
+# --- the Python module (python/CMakeLists.txt; pyproject.toml builds it) ---------------------
+if(RAYCODE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # --- libFuzzer harnesses: one executable per fuzz/fuzz_*.cpp (docs/testing.md) ---------------
 if(RAYCODE_FUZZ)

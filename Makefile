@@ -6,7 +6,7 @@ PACKAGES := $(shell grep -v '^\#' scripts/debian-packages.txt)
 VENV     := .venv
 PY       := $(VENV)/bin/python
 
-.PHONY: all deps venv configure build test test-sanitize test-tsan fuzz-smoke demo bench report clean format
+.PHONY: all deps venv configure build python test test-sanitize test-tsan fuzz-smoke demo bench report clean format
 
 all: build
 
@@ -33,9 +33,18 @@ configure: $(BUILD)/build.ninja
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-test: build venv
+# The Python module (docs/python.md) into .venv: scikit-build-core with .venv's nanobind (no
+# build isolation, so no download) in a kept build folder, so a second run only rebuilds what
+# changed; the library is compiled once more there (position-independent; through ccache when
+# it is installed).
+PY_BUILD := build/python
+python: venv
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps -Cbuild-dir=$(PY_BUILD) .
+
+# RAYCODE_PYTHON_MODULE=required: the module's tests fail, not skip, when it does not import.
+test: build python
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	RAYCODE_BIN=$(BUILD)/bin/raycode $(PY) -m pytest -q tests/python
+	RAYCODE_BIN=$(BUILD)/bin/raycode RAYCODE_PYTHON_MODULE=required $(PY) -m pytest -q tests/python
 
 # The CTest suite under ASan + UBSan (the debug preset): any report fails its test. No
 # benchmarks (nothing runs them here, and they double the sanitized build).

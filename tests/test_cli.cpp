@@ -48,7 +48,13 @@ RunResult run_cli(const std::string& args, const fs::path& dir) {
   return r;
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// Built by appending: GCC 12 warns falsely (-Wrestrict) about "'" + std::string&&.
+std::string q(const fs::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += '\'';
+  return s;
+}
 
 // Exit non-zero, exactly one line on stderr, starting "raycode: error:" and naming `word`.
 void expect_clean_failure(const RunResult& r, const std::string& word, const std::string& what) {

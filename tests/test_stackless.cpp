@@ -525,6 +525,42 @@ TEST(StacklessTraversal, StackRandomIsReproduciblePerSeed) {
   EXPECT_GT(differ, rays.size() / 20);
 }
 
+// A set traced in pieces (TraceOptions::first_index) traces as the whole: stack-random's order
+// follows a ray's index in the set, so any-hit finds the same hits and counters the same tests.
+TEST(StacklessTraversal, StackRandomInPiecesTracesAsTheWhole) {
+  const Scene s = make_procedural_scene("soup", 3000);
+  const Accel acc = build_accel(s, Builder::Sah);
+  const std::vector<Ray> rays = test::test_rays(s, 1000, 9);
+  const TraceOptions whole{.method = Method::StackRandom, .mode = HitMode::Any, .seed = 5};
+  std::vector<Hit> a(rays.size()), b(rays.size());
+  std::vector<RayCounters> ca, cb, piece;
+  trace(acc, rays, a, whole, &ca);
+  cb.resize(rays.size());
+  for (size_t first = 0; first < rays.size(); first += 300) {
+    const size_t n = std::min<size_t>(300, rays.size() - first);
+    TraceOptions o = whole;
+    o.first_index = first;
+    trace(acc, std::span(rays).subspan(first, n), std::span(b).subspan(first, n), o, &piece);
+    std::copy(piece.begin(), piece.end(), cb.begin() + first);
+  }
+  size_t hits = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    EXPECT_EQ(a[i].prim, b[i].prim) << "ray " << i;
+    EXPECT_EQ(a[i].t, b[i].t) << "ray " << i;
+    EXPECT_EQ(ca[i].box_tests, cb[i].box_tests) << "ray " << i;
+    hits += a[i].is_hit();
+  }
+  EXPECT_GT(hits, rays.size() / 10);
+  // The index matters: the same rays traced as if they came later in the set differ.
+  TraceOptions shifted = whole;
+  shifted.first_index = 12345;
+  std::vector<RayCounters> cs;
+  trace(acc, rays, b, shifted, &cs);
+  size_t differ = 0;
+  for (size_t i = 0; i < rays.size(); ++i) differ += ca[i].box_tests != cs[i].box_tests;
+  EXPECT_GT(differ, rays.size() / 20);
+}
+
 // --- bounded loops -----------------------------------------------------------------------
 
 TEST(StacklessTraversal, LoopsAreBoundedOnAdversarialTrees) {

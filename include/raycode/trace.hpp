@@ -17,6 +17,10 @@ struct TraceOptions {
   HitMode mode = HitMode::Closest;
   uint32_t threads = 0;   // 0 = all cores, else at most kMaxThreads
   uint64_t seed = 1;      // stack-random's per-ray order
+  // The index of rays[0] in the whole ray set: stack-random's order depends on a ray's index, so
+  // a set traced in pieces (the Python module's interruptible chunks) traces as the whole does
+  // (the CPU tracer; gpu_trace traces whole sets).
+  uint64_t first_index = 0;
 };
 
 // The largest explicit thread count: oneTBB's task arena crashes with more slots than this.

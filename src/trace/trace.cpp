@@ -34,29 +34,30 @@ void parallel_over(size_t n, uint32_t threads, Body&& body) {
 
 template <Method M, class HitKind>
 void trace_method(const TraceViews& v, std::span<const Ray> rays, std::span<Hit> hits,
-                  uint32_t threads, std::vector<RayCounters>* counters) {
+                  uint64_t first, uint32_t threads, std::vector<RayCounters>* counters) {
   if (counters) {
     counters->assign(rays.size(), RayCounters{});
     parallel_over(rays.size(), threads, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         Counters<Counting> ctr;
-        trace_ray<M, HitKind, Counting>(v, rays[i], i, hits[i], ctr);
+        trace_ray<M, HitKind, Counting>(v, rays[i], first + i, hits[i], ctr);
         (*counters)[i] = ctr.c;
       }
     });
   } else {
     parallel_over(rays.size(), threads, [&](size_t b, size_t e) {
       Counters<Plain> ctr;
-      for (size_t i = b; i < e; ++i) trace_ray<M, HitKind, Plain>(v, rays[i], i, hits[i], ctr);
+      for (size_t i = b; i < e; ++i)
+        trace_ray<M, HitKind, Plain>(v, rays[i], first + i, hits[i], ctr);
     });
   }
 }
 
 template <class HitKind>
 void trace_mode(Method m, const TraceViews& v, std::span<const Ray> rays, std::span<Hit> hits,
-                uint32_t threads, std::vector<RayCounters>* counters) {
+                uint64_t first, uint32_t threads, std::vector<RayCounters>* counters) {
   const bool known = dispatch_method(m, [&](auto method) {
-    trace_method<decltype(method)::value, HitKind>(v, rays, hits, threads, counters);
+    trace_method<decltype(method)::value, HitKind>(v, rays, hits, first, threads, counters);
   });
   if (!known) throw_unknown_method(m);
 }
@@ -75,9 +76,11 @@ void trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
   check_thread_count(options.threads);
   const TraceViews v = make_trace_views(accel, options.seed);
   if (options.mode == HitMode::Closest)
-    trace_mode<ClosestHit>(options.method, v, rays, hits, options.threads, counters);
+    trace_mode<ClosestHit>(options.method, v, rays, hits, options.first_index, options.threads,
+                           counters);
   else
-    trace_mode<AnyHit>(options.method, v, rays, hits, options.threads, counters);
+    trace_mode<AnyHit>(options.method, v, rays, hits, options.first_index, options.threads,
+                       counters);
 }
 
 std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> rays,

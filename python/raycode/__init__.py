@@ -1,0 +1,50 @@
+"""raycode from Python: load or make a scene, build its BVH, trace numpy rays with any of
+raycode's traversal methods and read the counters.
+
+    import raycode
+    scene = raycode.Scene.load("sponza.obj.gz")          # or Scene.from_arrays(vertices, faces)
+    accel = raycode.build(scene, builder="sah")
+    rays = raycode.generate_rays(scene, "primary", width=640, height=480)
+    hits = accel.trace(rays, method="raycode-geo")       # dict of t, prim, u, v
+
+docs/python.md is the manual.
+"""
+from __future__ import annotations
+
+from . import _raycode
+from ._accel import Accel, build
+from ._arrays import COUNTER_FIELDS, HIT_DTYPE, MISS
+from ._raygen import (ao_rays, default_view, diffuse_rays, dir_rays, generate_rays, inside_rays,
+                      primary_rays, shadow_rays)
+from ._scene import Scene
+
+__version__ = "0.1.0"
+
+#: Every traversal method id, brute (every triangle: the reference) first.
+METHODS: tuple[str, ...] = tuple(_raycode.method_ids())
+#: The BVH builders.
+BUILDERS: tuple[str, ...] = ("sah", "sbvh", "median")
+#: The hit modes.
+MODES: tuple[str, ...] = ("closest", "any")
+#: The kinds of generate_rays.
+RAY_KINDS: tuple[str, ...] = tuple(_raycode.ray_kinds())
+#: The largest explicit thread count.
+MAX_THREADS: int = _raycode.MAX_THREADS
+
+
+def method_family(method: str) -> str:
+    """The family of a method: stack, naive, skip, raycode, trail, automaton or reference."""
+    return _raycode.method_family(method)
+
+
+def procedural_scenes() -> list[str]:
+    """The NAMEs of ``proc:NAME[:SIZE]``."""
+    return _raycode.procedural_scene_names()
+
+
+__all__ = [
+    "Accel", "BUILDERS", "COUNTER_FIELDS", "HIT_DTYPE", "MAX_THREADS", "METHODS", "MISS", "MODES",
+    "RAY_KINDS", "Scene", "ao_rays", "build", "default_view", "diffuse_rays", "dir_rays",
+    "generate_rays", "inside_rays", "method_family", "primary_rays", "procedural_scenes",
+    "shadow_rays",
+]

@@ -1,0 +1,237 @@
+"""raycode.build and raycode.Accel: a scene's BVH, traced with any of its traversal methods."""
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _raycode
+from ._arrays import COUNTER_FIELDS, HIT_DTYPE, MISS, float32_rows, non_negative, pack_rays
+from ._scene import Scene
+
+
+class Accel:
+    """A scene's BVH and the node layouts of its traversal methods, made by :func:`build`.
+
+    The build statistics are attributes: ``nodes``, ``leaves``, ``depth``, ``refs``,
+    ``sah_cost``, ``epo`` (None unless built with ``epo=True``), ``build_ms``, ``peak_bytes``,
+    and per layout ``layout_nodes`` / ``layout_bytes`` (dicts keyed by method id). An accel
+    never changes once built: several threads may trace it at once.
+    """
+
+    __slots__ = ("_core", "scene", "_epo", "_normals")
+
+    def __init__(self, core: _raycode.Accel, scene: Scene, epo: bool) -> None:
+        self._core = core
+        #: The scene it was built from.
+        self.scene = scene
+        self._epo = epo
+        self._normals: np.ndarray | None = None
+
+    # --- build statistics -------------------------------------------------------------------
+    @property
+    def builder(self) -> str:
+        return self._core.builder
+
+    @property
+    def triangle_count(self) -> int:
+        return self._core.triangle_count
+
+    @property
+    def nodes(self) -> int:
+        """Nodes of the build tree."""
+        return self._core.nodes
+
+    @property
+    def leaves(self) -> int:
+        return self._core.leaves
+
+    @property
+    def depth(self) -> int:
+        return self._core.depth
+
+    @property
+    def refs(self) -> int:
+        """Triangle references in the leaves (more than the triangles after spatial splits)."""
+        return self._core.refs
+
+    @property
+    def sah_cost(self) -> float:
+        """(sum over inner nodes of C_trav A(n) + over leaves of C_int N(n) A(n)) / A(root)."""
+        return self._core.sah_cost
+
+    @property
+    def epo(self) -> float | None:
+        """The tree's EPO (Aila, Karras, Laine, HPG 2013); None unless built with epo=True."""
+        return self._core.epo if self._epo else None
+
+    @property
+    def build_ms(self) -> float:
+        """Wall time of the tree build in milliseconds (the layouts not counted)."""
+        return self._core.build_ms
+
+    @property
+    def peak_bytes(self) -> int:
+        """The builder's peak working memory."""
+        return self._core.peak_bytes
+
+    @property
+    def methods(self) -> list[str]:
+        """Ids of the methods this accel can trace."""
+        return self._core.methods
+
+    @property
+    def layout_nodes(self) -> dict[str, int]:
+        """Nodes of the node layout each method traverses (method id → nodes)."""
+        return {m: self._core.layout_nodes(m) for m in self.methods}
+
+    @property
+    def layout_bytes(self) -> dict[str, int]:
+        """Bytes of the node layout each method traverses, triangles not counted."""
+        return {m: self._core.layout_bytes(m) for m in self.methods}
+
+    def stats(self) -> dict[str, Any]:
+        """Every build statistic in one dict."""
+        keys = ("builder", "triangle_count", "nodes", "leaves", "depth", "refs", "sah_cost", "epo",
+                "build_ms", "peak_bytes", "layout_nodes", "layout_bytes")
+        return {k: getattr(self, k) for k in keys}
+
+    def __repr__(self) -> str:
+        return (f"raycode.Accel({self.builder}, {self.triangle_count} triangles, "
+                f"{self.nodes} nodes, "
+                f"SAH {self.sah_cost:.2f})")
+
+    # --- tracing ----------------------------------------------------------------------------
+    def trace(self, rays: Any = None, *, origins: Any = None, directions: Any = None,
+              tmin: Any = 0.0, tmax: Any = np.inf, method: str = "raycode-geo",
+              mode: str = "closest", threads: int = 0, count: bool = False,
+              seed: int = 1) -> dict[str, np.ndarray]:
+        """Trace rays (N, 8) — ox oy oz tmin dx dy dz tmax, the rays .npy rows — or
+        ``origins``/``directions`` (N, 3) with ``tmin``/``tmax`` (scalars or (N,)).
+
+        A C-order float32 ``rays`` array is traced where it lies (no copy); other real dtypes and
+        layouts are converted first. Directions need not be unit length: t is in units of |dir|.
+
+        method: any id of ``raycode.METHODS``; mode: ``"closest"`` or ``"any"`` (the first hit
+        found in [tmin, tmax]); threads: 0 = all cores; seed: stack-random's per-ray order.
+
+        Returns a dict of (N,) arrays ``t`` (float32, inf for a miss), ``prim`` (uint32, the
+        triangle index, ``raycode.MISS`` for a miss), ``u``, ``v`` (float32 barycentrics: u weights
+        the second corner, v the third). They are field views of one ``hits`` array of
+        ``raycode.HIT_DTYPE`` (also in the dict), the dtype of the CLI's hits files. With
+        ``count=True`` the counting build runs instead and the dict also has uint32 arrays of every
+        counter of docs/metrics.md (``node_visits``, ``box_tests``, ``tri_tests``,
+        ``parent_steps``, ``box_entered``, ``box_beside``, ``box_behind``, ``box_beyond``).
+
+        Raises ValueError for bad shapes and dtypes, unknown ids and rays that cannot be traced
+        (NaN or zero directions, tmin > tmax, ...: the first is named), RuntimeError for limits
+        (threads, a method this accel lacks). The GIL is released while tracing and Ctrl-C stops
+        a long trace (KeyboardInterrupt).
+        """
+        return self._trace(self._rays(rays, origins, directions, tmin, tmax, "rays", 8),
+                           method, mode, threads, count, seed, validate=True)
+
+    def _rays(self, rays: Any, origins: Any, directions: Any, tmin: Any, tmax: Any, name: str,
+              width: int) -> np.ndarray:
+        if rays is not None:
+            if origins is not None or directions is not None:
+                raise ValueError("give rays or origins and directions, not both")
+            return float32_rows(rays, width, name)
+        if origins is None or directions is None:
+            raise ValueError("give rays (N, 8), or origins and directions (N, 3)")
+        return pack_rays(origins, directions, tmin, tmax)
+
+    def _trace(self, rays: np.ndarray, method: str, mode: str, threads: int, counting: bool,
+               seed: int, validate: bool) -> dict[str, np.ndarray]:
+        n = rays.shape[0]
+        buf = np.empty((n, 4), dtype=np.float32)
+        ctr = np.empty((n, len(COUNTER_FIELDS)), dtype=np.uint32) if counting else None
+        _raycode.trace_into(self._core, rays, buf, ctr, str(method), str(mode),
+                            non_negative(threads, "threads"), non_negative(seed, "seed"),
+                            validate)
+        hits = buf.view(HIT_DTYPE).reshape(n)
+        out: dict[str, np.ndarray] = {k: hits[k] for k in ("t", "prim", "u", "v")}
+        out["hits"] = hits
+        if ctr is not None:
+            for i, k in enumerate(COUNTER_FIELDS):
+                out[k] = ctr[:, i]
+            out["box_entered"] = (ctr[:, 1] - ctr[:, 4] - ctr[:, 5] - ctr[:, 6]).astype(np.uint32)
+        return out
+
+    # --- Open3D's RaycastingScene calls ------------------------------------------------------
+    def cast_rays(self, rays: Any, nthreads: int = 0, *,
+                  method: str = "raycode-geo") -> dict[str, np.ndarray]:
+        """Open3D's ``RaycastingScene.cast_rays``: rays (..., 6) as ox oy oz dx dy dz, traced from
+        t = 0 to inf. Returns numpy arrays of Open3D's keys, shapes, dtypes and miss values:
+        ``t_hit`` (...) float32 (inf), ``geometry_ids`` (...) uint32 (0 for this accel's one
+        geometry; ``raycode.MISS`` = Open3D's INVALID_ID), ``primitive_ids`` (...) uint32
+        (INVALID_ID), ``primitive_uvs`` (..., 2) float32 (0) and ``primitive_normals`` (..., 3)
+        float32, the unit geometric normal (v1 - v0) x (v2 - v0) (0). As in Open3D, a ray that
+        cannot be traced (zero or NaN direction) is a miss, not an error.
+        """
+        r6, lead = self._open3d_rays(rays)
+        hits = self._trace(self._open3d_pack(r6, 0.0, np.inf), method, "closest", nthreads,
+                           False, 1, validate=False)["hits"]
+        hit = hits["prim"] != np.uint32(MISS)
+        prim = hits["prim"]
+        uvs = np.zeros((len(hits), 2), dtype=np.float32)
+        uvs[hit, 0] = hits["u"][hit]
+        uvs[hit, 1] = hits["v"][hit]
+        normals = np.zeros((len(hits), 3), dtype=np.float32)
+        normals[hit] = self._face_normals()[prim[hit]]
+        return {
+            "t_hit": np.ascontiguousarray(hits["t"]).reshape(lead),
+            "geometry_ids": np.where(hit, np.uint32(0), prim).astype(np.uint32).reshape(lead),
+            "primitive_ids": np.ascontiguousarray(prim).reshape(lead),
+            "primitive_uvs": uvs.reshape(lead + (2,)),
+            "primitive_normals": normals.reshape(lead + (3,)),
+        }
+
+    def test_occlusions(self, rays: Any, tnear: float = 0.0, tfar: float = np.inf,
+                        nthreads: int = 0, *, method: str = "raycode-geo") -> np.ndarray:
+        """Open3D's ``RaycastingScene.test_occlusions``: whether each ray (..., 6) hits anything
+        with t in [tnear, tfar] (any-hit tracing). Returns a bool array of shape (...)."""
+        r6, lead = self._open3d_rays(rays)
+        hits = self._trace(self._open3d_pack(r6, tnear, tfar), method, "any", nthreads, False, 1,
+                           validate=False)["hits"]
+        return (hits["prim"] != np.uint32(MISS)).reshape(lead)
+
+    @staticmethod
+    def _open3d_rays(rays: Any) -> tuple[np.ndarray, tuple[int, ...]]:
+        arr = np.asarray(rays)
+        r6 = float32_rows(arr, 6, "rays", leading=True)
+        return r6, tuple(arr.shape[:-1])
+
+    @staticmethod
+    def _open3d_pack(r6: np.ndarray, tnear: Any, tfar: Any) -> np.ndarray:
+        out = np.empty((r6.shape[0], 8), dtype=np.float32)
+        out[:, 0:3] = r6[:, 0:3]
+        out[:, 3] = tnear
+        out[:, 4:7] = r6[:, 3:6]
+        out[:, 7] = tfar
+        return out
+
+    def _face_normals(self) -> np.ndarray:
+        if self._normals is None:
+            t = self.scene.triangles
+            n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+            length = np.linalg.norm(n, axis=1, keepdims=True)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                self._normals = np.where(length > 0, n / length, 0).astype(np.float32)
+        return self._normals
+
+
+def build(scene: Scene, builder: str = "sah", threads: int = 0,
+          methods: Sequence[str] | None = None, epo: bool = False) -> Accel:
+    """Build the BVH of a scene: builder ``"sah"`` (binned SAH), ``"sbvh"`` (spatial splits) or
+    ``"median"``; threads 0 = all cores (the tree is the same for every count). methods: the
+    method ids to make layouts for (None = every method; fewer save memory). epo: also compute
+    the tree's EPO. Releases the GIL while building.
+    """
+    if not isinstance(scene, Scene):
+        raise ValueError(f"scene: expected a raycode.Scene, got {type(scene).__name__}")
+    if methods is not None:
+        methods = [str(m) for m in ([methods] if isinstance(methods, str) else methods)]
+    core = _raycode.build(scene._core, str(builder), non_negative(threads, "threads"), methods,
+                          bool(epo))
+    return Accel(core, scene, bool(epo))
