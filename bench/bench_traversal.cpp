@@ -71,7 +71,7 @@ void bm_embree(benchmark::State& state) {
 
 // Every method but brute (O(N) per ray; its cost says nothing about traversal order).
 const bool registered = [] {
-  for (Method m : all_methods()) {
+  for (Method m : methods_on(Device::Cpu)) {
     if (m == Method::Brute) continue;
     benchmark::RegisterBenchmark(("primary/" + std::string(method_id(m))).c_str(), bm_method, m)
         ->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();

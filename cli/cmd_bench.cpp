@@ -5,6 +5,9 @@
 // (RAYCODE_EMBREE). The JSON file holds an object with the run's settings, "embree" (the id of
 // the Embree rows, or null when there are none) and "results": one stats object (as `trace`
 // writes) per kind × method × thread count, each with an added "kind".
+// --warp-model adds the warp model (raycode/warp_model.hpp, docs/warp-model.md) of every method
+// listed, GPU-only ones included (they get no CPU rows): a table per ray set, and in the JSON
+// "warp_model": one object per kind × method (warp_model_json, with "kind" and "method").
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
@@ -31,8 +34,27 @@ struct BenchArgs {
   std::string eye, at, up;
   float fov = 65.f;
   uint64_t seed = 1;
-  bool no_embree = false, octant_dirs = false;
+  bool no_embree = false, octant_dirs = false, warp_model = false;
+  std::string warp_tile = "8x4";
 };
+
+// "WxH" with W·H = 32 lanes, the pixel tile of a primary ray warp.
+WarpOrder parse_warp_tile(const std::string& text) {
+  WarpOrder o;
+  const size_t x = text.find('x');
+  auto number = [&](const std::string& p) -> uint32_t {
+    if (p.empty() || p.size() > 2 || p.find_first_not_of("0123456789") != std::string::npos)
+      throw Error(fmt::format("--warp-tile: '{}' is not WxH with W·H = {}", text, kWarpLanes));
+    return uint32_t(std::stoul(p));
+  };
+  if (x == std::string::npos)
+    throw Error(fmt::format("--warp-tile: '{}' is not WxH with W·H = {}", text, kWarpLanes));
+  o.tile_w = number(text.substr(0, x));
+  o.tile_h = number(text.substr(x + 1));
+  if (o.tile_w * o.tile_h != kWarpLanes)
+    throw Error(fmt::format("--warp-tile: '{}' is not WxH with W·H = {}", text, kWarpLanes));
+  return o;
+}
 
 #if RAYCODE_HAVE_EMBREE
 constexpr const char* kEmbreeId = "embree-rtcIntersect1";
@@ -40,7 +62,16 @@ constexpr const char* kEmbreeId = "embree-rtcIntersect1";
 
 int run_bench(const BenchArgs& a) {
   const Builder builder = parse_builder(a.builder);
-  const std::vector<Method> methods = parse_cli_methods(a.methods);
+  // The warp model speaks of the GPU, so with it "all" and the list take GPU-only methods too;
+  // the CPU rows are of the methods the CPU runs.
+  const std::vector<Method> listed =
+      parse_cli_methods(a.methods, a.warp_model ? Device::Gpu : Device::Cpu);
+  std::vector<Method> methods;
+  for (Method m : listed) {
+    if (!a.warp_model) check_runs_on(m, Device::Cpu);
+    if (runs_on(m, Device::Cpu)) methods.push_back(m);
+  }
+  const WarpOrder tile = parse_warp_tile(a.warp_tile);
   std::vector<RayKind> kinds;
   if (!a.kinds.empty())  // "" with --octant-dirs: the diagonals only
     for (const std::string& k : split_commas(a.kinds)) kinds.push_back(parse_ray_kind(k));
@@ -50,10 +81,11 @@ int run_bench(const BenchArgs& a) {
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const Scene scene = load_scene_cli(a.scene);
   // The layouts of the methods run, and the standard one for the oracle and the secondary rays.
-  std::vector<Method> layouts_for = methods;
+  std::vector<Method> layouts_for = listed;
   layouts_for.push_back(Method::StackDist);
   const Accel accel = build_accel_cli(scene, builder, layouts_for);
-  for (Method m : methods) check_method(accel, m);  // an unavailable method before any tracing
+  for (Method m : listed)  // an unavailable method before any tracing
+    check_method(accel, m, runs_on(m, Device::Cpu) ? Device::Cpu : Device::Gpu);
 #if RAYCODE_HAVE_EMBREE
   std::unique_ptr<peer::EmbreeScene> embree;
   if (!a.no_embree) {
@@ -70,7 +102,7 @@ int run_bench(const BenchArgs& a) {
   if (!a.up.empty()) cam.up = parse_vec3(a.up, "--up");
   cam.fov_deg = a.fov;
 
-  nlohmann::json results = nlohmann::json::array();
+  nlohmann::json results = nlohmann::json::array(), warp_results = nlohmann::json::array();
   std::string rate_heads;
   for (uint32_t t : threads) rate_heads += fmt::format(" {:>10}", fmt::format("Mray/s {}T", t));
   fmt::print("scene {} ({} triangles), builder {}, {}x{} rays per kind, {}\n", scene.name,
@@ -177,12 +209,47 @@ int run_bench(const BenchArgs& a) {
       emit(s, secs);
     }
 #endif
+    if (a.warp_model) {
+      // Primary rays are an image: warps are pixel tiles. Every other set goes in launch order.
+      WarpOrder order;
+      if (kind == RayKind::Primary) {
+        order = tile;
+        order.width = a.width;
+        order.height = a.height;
+      }
+      const std::string whead =
+          fmt::format("{:<8} {:<21} {:>9} {:>8} {:>9} {:>9} {:>7} {:>7} {:>6} {:>9}", "warp",
+                      "method", "order", "SIMD eff", "sect/step", "sect/lane", "push/r",
+                      "pop/r", "peak", "local B");
+      fmt::print("{}\n", whead);
+      for (Method m : listed) {
+        const WarpModelStats w = out_of_memory_is_error(
+            fmt::format("warp model {} {}", label, method_id(m)), [&] {
+              Progress p(fmt::format("warp model {} {}", label, method_id(m)));
+              return warp_model(accel, m, rays, mode, order);
+            });
+        const bool st = w.stack_entry_bytes != 0;
+        fmt::print("{:<8} {:<21} {:>9} {:>8.3f} {:>9.2f} {:>9.3f} {:>7} {:>7} {:>6} {:>9}\n", label,
+                   method_id(m),
+                   order.width ? fmt::format("{}x{}", order.tile_w, order.tile_h) : "launch",
+                   w.simd_efficiency(), w.sectors_per_step(), w.sectors_per_lane_step(),
+                   st ? fmt::format("{:.1f}", w.pushes_per_ray()) : "-",
+                   st ? fmt::format("{:.1f}", w.pops_per_ray()) : "-",
+                   st ? fmt::format("{}", w.tally.peak_depth_max) : "-",
+                   st ? fmt::format("{}", w.stack_bytes_used()) : "-");
+        nlohmann::json j = warp_model_json(w, order);
+        j["kind"] = label;
+        j["method"] = method_id(m);
+        warp_results.push_back(j);
+      }
+    }
   }
   if (!a.json.empty()) {
     nlohmann::json j = {{"scene", scene.name}, {"triangles", scene.triangles.size()},
                         {"builder", builder_id(builder)}, {"device", device},
                         {"width", a.width}, {"height", a.height}, {"repeats", a.repeat},
                         {"threads", threads}, {"embree", nullptr}, {"results", results}};
+    if (a.warp_model) j["warp_model"] = warp_results;
 #if RAYCODE_HAVE_EMBREE
     if (embree) j["embree"] = kEmbreeId;
 #endif
@@ -213,6 +280,11 @@ Command add_bench_command(CLI::App& app) {
   sub->add_option("--fov", a->fov, "Vertical field of view in degrees (default 65)");
   sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
   sub->add_flag("--no-embree", a->no_embree, "Leave out the Embree rows");
+  sub->add_flag("--warp-model", a->warp_model,
+                "Also the warp model of every method listed, GPU-only ones too (docs/warp-model.md)");
+  sub->add_option("--warp-tile", a->warp_tile,
+                  "Pixel tile of a primary ray warp, WxH with W*H = 32 (default 8x4; 32x1 = the "
+                  "kernels' launch order)");
   return {sub, [a] { return run_bench(*a); }};
 }
 

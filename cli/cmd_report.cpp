@@ -43,7 +43,7 @@ struct ReportArgs {
   std::vector<std::string> inside;
   std::string eye, at, up;
   float fov = 65.f;
-  bool quick = false;
+  bool quick = false, warp_model = false;
   uint64_t seed = 1;
 };
 
@@ -204,7 +204,7 @@ struct SceneInput {
 // One scene × builder: every experiment, as its results.json object.
 json run_scene_builder(SceneInput& in, Builder builder, const std::vector<Method>& methods,
                        const Sizes& z, const std::string& out_dir, uint64_t seed,
-                       const std::string& gpu_why) {
+                       const std::string& gpu_why, bool warp) {
   const Scene& scene = in.scene;
   const std::string tag = fmt::format("{} {}", scene.name, builder_id(builder));
   std::vector<Method> layouts_for = methods;
@@ -363,6 +363,18 @@ json run_scene_builder(SceneInput& in, Builder builder, const std::vector<Method
       }
       speed["gpu"] = gpu_json;
       per_method[std::string(method_id(m))]["rays_per_s"] = speed;
+      if (warp) {  // the warp model of the same sets: primary as 8x4 pixel tiles
+        json wj = json::object();
+        for (const auto& [kind, rays] : sets) {
+          WarpOrder order;
+          if (kind == ray_kind_id(RayKind::Primary)) {
+            order.width = z.speed_width;
+            order.height = z.speed_height;
+          }
+          wj[kind] = warp_model_json(warp_model(accel, m, rays, HitMode::Closest, order), order);
+        }
+        per_method[std::string(method_id(m))]["warp_model"] = wj;
+      }
       p.advance();
     }
   }
@@ -504,7 +516,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
       std::fflush(stdout);
       bs.push_back(out_of_memory_is_error(
           fmt::format("the report on {} ({})", in.scene.name, builder_id(b)),
-          [&] { return run_scene_builder(in, b, methods, z, a.out, a.seed, gpu_why); }));
+          [&] { return run_scene_builder(in, b, methods, z, a.out, a.seed, gpu_why, a.warp_model); }));
     }
     s["builders"] = bs;
     s["picture_camera"] = camera_json(*in.picture);
@@ -578,11 +590,14 @@ Command add_report_command(CLI::App& app) {
   sub->add_option("--up", a->up, "Picture camera up x,y,z (default 0,1,0)");
   sub->add_option("--fov", a->fov, "Picture camera vertical field of view in degrees (default 65)");
   sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
+  sub->add_flag("--warp-model", a->warp_model,
+                "Also the warp model of the speed rays per method (docs/warp-model.md)");
   return {sub, [a] {
             std::string cmd = "raycode report";
             for (const std::string& s : a->scenes) cmd += " --scene " + s;
             cmd += fmt::format(" --builder {} --methods {} --out {}{}", a->builders, a->methods,
                                a->out, a->quick ? " --quick" : "");
+            if (a->warp_model) cmd += " --warp-model";
             for (const std::string& p : a->inside) cmd += " --inside " + p;
             return run_report(*a, cmd);
           }};

@@ -45,14 +45,16 @@ bool same_output(const std::string& a, const std::string& b) {
 }
 
 int run_trace(const TraceArgs& a) {
-  const std::vector<Method> methods = parse_cli_methods(a.method);
+  if (a.device != "cpu" && a.device != "gpu")
+    throw Error(fmt::format("unknown device '{}' (valid: cpu, gpu)", a.device));
+  const bool on_gpu = a.device == "gpu";
+  const Device dev = on_gpu ? Device::Gpu : Device::Cpu;
+  const std::vector<Method> methods = parse_cli_methods(a.method, dev);
+  for (Method m : methods) check_runs_on(m, dev);  // before anything is read
   const Builder builder = parse_builder(a.builder);
   const HitMode mode = parse_hit_mode(a.mode);
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const uint32_t threads_opt = parse_thread_count(a.threads, "--threads");
-  if (a.device != "cpu" && a.device != "gpu")
-    throw Error(fmt::format("unknown device '{}' (valid: cpu, gpu)", a.device));
-  const bool on_gpu = a.device == "gpu";
   if (std::string why; on_gpu && !gpu_available(&why)) throw Error("--device gpu: " + why);
   // The outputs are checked before any work: distinct paths, folders that can take them.
   std::vector<std::string> outputs;
@@ -73,7 +75,7 @@ int run_trace(const TraceArgs& a) {
   std::vector<Method> layouts_for = methods;
   if (a.count && mode == HitMode::Closest) layouts_for.push_back(Method::StackDist);
   const Accel accel = build_accel_cli(scene, builder, layouts_for, a.epo);
-  for (Method m : methods) check_method(accel, m);  // an unavailable method before any tracing
+  for (Method m : methods) check_method(accel, m, dev);  // an unavailable method before any tracing
   const uint32_t threads = resolve_threads(threads_opt);
   const std::string device = on_gpu ? "gpu: " + gpu_name() : cpu_device_name();
   nlohmann::json all = nlohmann::json::array();
@@ -96,10 +98,14 @@ int run_trace(const TraceArgs& a) {
       s.seconds = best_seconds(a.repeat, [&] { trace(accel, rays, hits, to); },
                                fmt::format("tracing {}", method_id(m)));
     if (a.count) {
-      // The counting build runs separately, so the timed runs carry no counters.
+      // The counting build runs separately, so the timed runs carry no counters; on the GPU
+      // it is the counting kernel.
       std::vector<RayCounters> ctr;
       std::vector<Hit> chits(rays.size());
-      trace(accel, rays, chits, to, &ctr);
+      if (on_gpu)
+        gpu_trace(accel, rays, chits, to, 1, &ctr);
+      else
+        trace(accel, rays, chits, to, &ctr);
       std::vector<uint32_t> oracle;
       if (mode == HitMode::Closest) oracle = oracle_counts(accel, rays, chits, threads_opt);
       s.counters = summarize_counters(ctr, oracle);
@@ -132,12 +138,14 @@ Command add_trace_command(CLI::App& app) {
   sub->add_option("--rays", a->rays, "Rays file (.npy float32 (N, 8))")->required();
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--method", a->method,
-                  "Method id, a comma-separated list, or all (= every method but brute); "
+                  "Method id, a comma-separated list, or all (= every method of the device but "
+                  "brute); "
                   "several methods write H.<method>.npy each and a JSON array of stats");
   sub->add_option("--mode", a->mode, "closest or any (default closest)");
   sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");
   sub->add_option("--device", a->device,
-                  "cpu or gpu (CUDA; the same traversal headers; --count runs on the CPU)");
+                  "cpu or gpu (CUDA; the same traversal headers; with gpu, --count runs the "
+                  "counting kernel; gpu-stack-aila runs on the GPU only)");
   sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
   sub->add_option("--seed", a->seed, "stack-random's per-ray order seed (default 1)");
   sub->add_flag("--count", a->count, "Also run the counting build: per-ray counters and the oracle");

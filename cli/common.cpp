@@ -40,9 +40,9 @@ Vec3f parse_vec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
-std::vector<Method> parse_cli_methods(const std::string& list) {
+std::vector<Method> parse_cli_methods(const std::string& list, Device device) {
   if (list == "all") {
-    std::vector<Method> v = all_methods();
+    std::vector<Method> v = methods_on(device);
     v.erase(std::remove(v.begin(), v.end(), Method::Brute), v.end());
     return v;
   }
@@ -120,6 +120,33 @@ double best_seconds(uint32_t repeats, const std::function<void()>& f, const std:
     }
     return best;
   });
+}
+
+nlohmann::json warp_model_json(const WarpModelStats& s, const WarpOrder& order) {
+  const WarpTally& t = s.tally;
+  nlohmann::json j = {{"lanes", kWarpLanes},
+                      {"order", order.width == 0 ? std::string("launch")
+                                                 : fmt::format("tiles {}x{}", order.tile_w,
+                                                               order.tile_h)},
+                      {"rays", t.rays},
+                      {"warps", t.warps},
+                      {"lane_steps", t.lane_steps},
+                      {"warp_steps", t.warp_steps},
+                      {"sectors", t.sectors},
+                      {"node_bytes", s.node_bytes},
+                      {"simd_efficiency", s.simd_efficiency()},
+                      {"sectors_per_step", s.sectors_per_step()},
+                      {"sectors_per_lane_step", s.sectors_per_lane_step()},
+                      {"stack", nullptr}};
+  if (s.stack_entry_bytes)
+    j["stack"] = {{"entry_bytes", s.stack_entry_bytes},
+                  {"pushes_per_ray", s.pushes_per_ray()},
+                  {"pops_per_ray", s.pops_per_ray()},
+                  {"mean_peak_depth", s.mean_peak_depth()},
+                  {"peak_depth", t.peak_depth_max},
+                  {"local_bytes_used", s.stack_bytes_used()},
+                  {"local_bytes_reserved", s.stack_bytes_reserved()}};
+  return j;
 }
 
 PendingFile prepare_json_file(const std::string& path, const std::string& text) {

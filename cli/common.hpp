@@ -2,6 +2,8 @@
 // Helpers shared by the subcommands of the raycode CLI.
 #include <CLI/CLI.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -14,6 +16,7 @@
 #include "raycode/file_io.hpp"
 #include "raycode/method.hpp"
 #include "raycode/scene.hpp"
+#include "raycode/warp_model.hpp"
 
 namespace raycode::cli {
 
@@ -32,9 +35,10 @@ Command add_report_command(CLI::App& app);
 
 // "x,y,z" → Vec3f; throws Error naming the option on anything else.
 Vec3f parse_vec3(const std::string& text, const std::string& option);
-// The CLI's method lists: "all" = every method except brute (O(N) per ray: name it to run it),
-// otherwise comma-separated ids (parse_method's errors).
-std::vector<Method> parse_cli_methods(const std::string& list);
+// The CLI's method lists: "all" = every method that runs on `device` except brute (O(N) per ray:
+// name it to run it), otherwise comma-separated ids (parse_method's errors; a GPU-only method
+// named for the CPU is check_method's error).
+std::vector<Method> parse_cli_methods(const std::string& list, Device device = Device::Cpu);
 // A thread count (0 = all cores) of at most kMaxThreads; throws Error naming the option.
 uint32_t parse_thread_count(const std::string& text, const std::string& option);
 // Comma-separated positive thread counts; "all" = 0 (all cores).
@@ -61,6 +65,10 @@ Accel build_accel_cli(const Scene& scene, Builder builder, const std::vector<Met
 // Runs f once as a warm-up, then `repeats` times; the best wall time in seconds. Out of memory
 // is Error "out of memory: <label>".
 double best_seconds(uint32_t repeats, const std::function<void()>& f, const std::string& label);
+
+// The warp model's figures of one method and ray set (raycode/warp_model.hpp) as JSON: its
+// sums, ratios and stack figures, with the warp order.
+nlohmann::json warp_model_json(const WarpModelStats& s, const WarpOrder& order);
 
 // The text and a newline, replacing the file whole (file_io.hpp).
 void write_json_file(const std::string& path, const std::string& text);

@@ -117,7 +117,7 @@ TEST(BoxOutcome, EveryMethodCountsTheOutcomesOfTheBoxesItTests) {
   std::vector<Ray> rays = generate_rays(scene, accel, o);
   const float reach = 0.08f * length(scene.bounds().extent());
   for (Ray& r : rays) r.tmax = reach;
-  for (Method m : all_methods()) {
+  for (Method m : methods_on(Device::Cpu)) {
     if (m == Method::Brute) continue;
     Tally t;
     dispatch_method(m, [&](auto tag) {
@@ -141,7 +141,7 @@ TEST(BoxOutcome, NothingIsBehindParallelRaysFromOutsideAndTheSplitSumsToTheTests
   o.dir = {0.3f, -0.8f, 0.5f};
   const std::vector<Ray> rays = generate_rays(scene, accel, o);
   std::vector<Hit> hits(rays.size());
-  for (Method m : all_methods()) {
+  for (Method m : methods_on(Device::Cpu)) {
     if (m == Method::Brute) continue;
     std::vector<RayCounters> c;
     trace(accel, rays, hits, {.method = m}, &c);

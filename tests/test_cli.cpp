@@ -420,3 +420,41 @@ TEST(Cli, RenderChecksItsInputsBeforeLoading) {
     EXPECT_TRUE(name == "stdout.txt" || name == "stderr.txt" || name == "folder.png") << "written: " << name;
   }
 }
+
+// gpu-stack-aila is GPU only: the CPU says so in one line; "all" on the CPU leaves it out; the
+// warp model of bench takes it.
+TEST(Cli, GpuOnlyMethodAndWarpModel) {
+  const fs::path dir = test::temp_dir("cli_gpu_only");
+  const fs::path good = dir / "good.npy";
+  write_rays_npy(good, {{{0.f, 1.f, 0.f}, 0.f, {1.f, 0.f, 0.f}, INFINITY}});
+  expect_clean_failure(
+      run_cli(fmt::format("trace --scene {} --rays {} --device cpu --method gpu-stack-aila", kScene, q(good)), dir),
+      "method 'gpu-stack-aila' runs on the GPU only (--device gpu)", "gpu-only method on the CPU");
+  expect_clean_failure(
+      run_cli("bench proc:soup --methods gpu-stack-aila --kinds primary --width 8 --height 8 --repeat 1", dir),
+      "runs on the GPU only", "gpu-only method in a CPU bench");
+  expect_clean_failure(run_cli("bench proc:soup --warp-model --warp-tile 8x8 --width 8 --height 8", dir),
+                       "--warp-tile", "a warp tile of 64 lanes");
+  RunResult r = run_cli(fmt::format("trace --scene proc:soup --rays {} --method all --repeat 1 --stats {}", q(good),
+                                    q(dir / "all.json")),
+                        dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.find("gpu-stack-aila"), std::string::npos) << r.out;
+  r = run_cli(fmt::format("bench proc:soup --methods stack-dist,gpu-stack-aila,raycode-geo --kinds primary,inside "
+                          "--width 16 --height 8 --repeat 1 --threads-list 1 --warp-model --json {}",
+                          q(dir / "warp.json")),
+              dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json b = nlohmann::json::parse(slurp(dir / "warp.json"));
+  ASSERT_EQ(b["warp_model"].size(), 6u);  // 2 kinds x 3 methods
+  for (const auto& row : b["results"]) EXPECT_NE(row["method"], "gpu-stack-aila");
+  for (const auto& w : b["warp_model"]) {
+    EXPECT_GT(w["simd_efficiency"].get<double>(), 0.0);
+    EXPECT_LE(w["simd_efficiency"].get<double>(), 1.0);
+    EXPECT_EQ(w["order"], w["kind"] == "primary" ? "tiles 8x4" : "launch");
+    EXPECT_EQ(w["stack"].is_null(), w["method"] == "raycode-geo") << w.dump();
+    if (w["method"] == "gpu-stack-aila") {
+      EXPECT_EQ(w["node_bytes"], 64);
+    }
+  }
+}

@@ -18,20 +18,63 @@ TEST(Gpu, EveryMethodMatchesCpu) {
       const Accel accel = build_accel(ns.scene, b);
       for (Method m : all_methods())
         for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
-          std::vector<Hit> cpu(rays.size()), gpu(rays.size());
+          // gpu-stack-aila has no CPU run: its hits are stack-dist's (the same closest t).
+          const bool cpu_runs = runs_on(m, Device::Cpu);
+          std::vector<Hit> cpu(rays.size()), gpu(rays.size()), gpu_counted(rays.size());
+          std::vector<RayCounters> cpu_c, gpu_c;
           const TraceOptions opt{.method = m, .mode = mode, .threads = 1};
-          trace(accel, rays, cpu, opt);
+          trace(accel, rays, cpu, cpu_runs ? opt : TraceOptions{.method = Method::StackDist, .mode = mode, .threads = 1},
+                &cpu_c);
           gpu_trace(accel, rays, gpu, opt);
-          size_t bad = 0;
+          gpu_trace(accel, rays, gpu_counted, opt, 1, &gpu_c);
+          ASSERT_EQ(gpu_c.size(), rays.size());
+          size_t bad = 0, bad_counters = 0;
           for (size_t i = 0; i < rays.size(); ++i) {
             const bool same = cpu[i].is_hit() == gpu[i].is_hit() &&
                               (!cpu[i].is_hit() || mode == HitMode::Any ||
-                               (cpu[i].t == gpu[i].t && cpu[i].prim == gpu[i].prim));
+                               (cpu[i].t == gpu[i].t && (!cpu_runs || cpu[i].prim == gpu[i].prim)));
             bad += !same;
+            bad += gpu_counted[i].t != gpu[i].t || gpu_counted[i].prim != gpu[i].prim;
+            // The counters: the same header, so the same numbers, but for gpu-stack-aila, whose
+            // speculation depends on the warp: there only its own invariant.
+            const RayCounters& c = gpu_c[i];
+            if (cpu_runs)
+              bad_counters += c.node_visits != cpu_c[i].node_visits ||
+                              c.box_tests != cpu_c[i].box_tests || c.tri_tests != cpu_c[i].tri_tests ||
+                              c.parent_steps != cpu_c[i].parent_steps ||
+                              c.box_beside != cpu_c[i].box_beside ||
+                              c.box_behind != cpu_c[i].box_behind ||
+                              c.box_beyond != cpu_c[i].box_beyond;
+            else
+              bad_counters += c.box_tests != 2 * c.node_visits;
           }
           EXPECT_EQ(bad, 0u) << ns.name << " " << builder_id(b) << " " << method_id(m) << " "
                              << hit_mode_id(mode);
+          EXPECT_EQ(bad_counters, 0u) << ns.name << " " << builder_id(b) << " " << method_id(m)
+                                      << " " << hit_mode_id(mode) << " counters";
         }
+    }
+  }
+}
+
+// The CPU refuses the GPU-only method with the message the CLI shows; gpu_trace accepts it
+// (and, with no device, fails for the device's reason instead).
+TEST(Gpu, GpuOnlyMethodIsRefusedOnTheCpu) {
+  const Accel accel = build_accel(test::adversarial_scenes().at(1).scene, Builder::Sah);
+  std::vector<Ray> rays(1);
+  rays[0].dir = {0, 0, 1};
+  std::vector<Hit> hits(1);
+  const TraceOptions aila{.method = Method::GpuStackAila};
+  EXPECT_THROW(trace(accel, rays, hits, aila), Error);
+  std::string why;
+  if (gpu_available(&why)) {
+    EXPECT_NO_THROW(gpu_trace(accel, rays, hits, aila));
+  } else {
+    try {
+      gpu_trace(accel, rays, hits, aila);
+      ADD_FAILURE() << "gpu_trace ran without a device";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find("GPU only"), std::string::npos) << e.what();
     }
   }
 }

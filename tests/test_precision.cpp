@@ -201,7 +201,7 @@ TEST(Precision, HitsAreRightAtEveryScale) {
   std::vector<Ray> rays = test::test_rays(base, kScaleRays);
   const std::vector<Ray> aimed = centroid_rays(base, kScaleRays);
   rays.insert(rays.end(), aimed.begin(), aimed.end());
-  const std::vector<Method> methods = all_methods();
+  const std::vector<Method> methods = methods_on(Device::Cpu);
   std::vector<std::vector<Hit>> base_hits(methods.size());
   for (size_t m = 0; m < methods.size(); ++m) {
     base_hits[m].resize(rays.size());
@@ -335,7 +335,7 @@ size_t rays_through_shared_edges(const Scene& scene, size_t max_rays, const std:
   const Accel accel = build_accel(scene, Builder::Sah);
   size_t through = 0;
   size_t methods = 0;
-  for (Method m : all_methods()) {
+  for (Method m : methods_on(Device::Cpu)) {
     // brute tests the same triangles with the same function; on big scenes it only costs time.
     if (m == Method::Brute && scene.triangles.size() > 30000) continue;
     ++methods;
@@ -404,7 +404,7 @@ TEST(Precision, WatertightThroughExactEdgesAndVertices) {
             rays.push_back(r);
             expect.push_back(3.f * s);
           }
-    for (Method m : all_methods()) {
+    for (Method m : methods_on(Device::Cpu)) {
       std::vector<Hit> hits(rays.size());
       trace(accel, rays, hits, {.method = m, .mode = HitMode::Closest});
       size_t bad = 0;

@@ -287,7 +287,7 @@ TEST(RayCodeSibLayout, PastItsLimitsOnlyRaycodeSibIsUnavailable) {
   EXPECT_THROW(trace(acc, rays, hits, {.method = Method::RaycodeSib, .threads = 1}), Error);
   EXPECT_EQ(acc.layout_nodes(Method::RaycodeSib), 0u);
   // Every other method is untouched.
-  for (Method m : all_methods()) {
+  for (Method m : methods_on(Device::Cpu)) {
     if (m == Method::RaycodeSib) continue;
     EXPECT_NO_THROW(check_method(acc, m)) << method_id(m);
   }

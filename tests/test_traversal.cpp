@@ -15,7 +15,7 @@ TEST(Traversal, EveryBuilderAndMethodMatchesBrute) {
     for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
       const Accel accel = build_accel(ns.scene, b);
       const std::vector<Hit> brute = test::brute_hits(accel, rays);
-      for (Method m : all_methods())
+      for (Method m : methods_on(Device::Cpu))
         for (HitMode mode : {HitMode::Closest, HitMode::Any})
           EXPECT_EQ(test::compare_with_brute(accel, rays, brute, m, mode,
                                              ns.name + "/" + std::string(builder_id(b))),
@@ -33,7 +33,7 @@ TEST(Traversal, OneAccelTracedFromManyThreadsAtOnce) {
   const Scene scene = make_procedural_scene("soup", 20000);
   const std::vector<Ray> rays = test::test_rays(scene, 500);
   const Accel accel = build_accel(scene, Builder::Sah);
-  const std::vector<Method> methods = all_methods();
+  const std::vector<Method> methods = methods_on(Device::Cpu);
   std::vector<std::vector<Hit>> expected(methods.size(), std::vector<Hit>(rays.size()));
   for (size_t m = 0; m < methods.size(); ++m)
     trace(accel, rays, expected[m], {.method = methods[m], .threads = 1});
@@ -83,7 +83,7 @@ TEST(Traversal, EveryMethodFindsTheHitsOfStackDistOnSponza) {
       for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
         std::vector<Hit> ref(rays.size()), got(rays.size());
         trace(accel, rays, ref, {.method = Method::StackDist, .mode = mode});
-        for (Method m : all_methods()) {
+        for (Method m : methods_on(Device::Cpu)) {
           if (m == Method::Brute || m == Method::StackDist) continue;
           trace(accel, rays, got, {.method = m, .mode = mode});
           size_t differ = 0;

@@ -11,6 +11,7 @@
 #include "raycode/build/sah.hpp"
 #include "raycode/build/sbvh.hpp"
 #include "raycode/geom/triangle.hpp"
+#include "raycode/layout/aila_node.hpp"
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/raycode_node.hpp"
@@ -47,6 +48,8 @@ struct Accel {
   NodeArray<RayCodeNode> raycode_axis, raycode_geo;   // raycode-axis (and hapala), raycode-geo
   NodeArray<RayCodeSibNode> raycode_sib;              // raycode-sib; empty past its limits:
   std::string raycode_sib_unavailable;                // then why (check_method reports it)
+  NodeArray<AilaNode> aila;                           // gpu-stack-aila; empty past its limits:
+  std::string aila_unavailable;                       // then why
 
   Bvh32View bvh32_view() const { return {bvh32.data(), static_cast<uint32_t>(bvh32.size())}; }
   static SkipView view(const NodeArray<SkipNode>& v) {
@@ -58,15 +61,23 @@ struct Accel {
   static RayCodeSibView view(const NodeArray<RayCodeSibNode>& v) {
     return {v.data(), static_cast<uint32_t>(v.size())};
   }
+  static AilaView view(const NodeArray<AilaNode>& v) {
+    return {v.data(), static_cast<uint32_t>(v.size())};
+  }
   // Nodes and bytes of the node layout a method traverses (layout_of(m); not counting
-  // triangles; every node is 32 bytes). Throws Error for an unknown method.
+  // triangles; node_bytes(layout_of(m)) each). Throws Error for an unknown method.
   uint64_t layout_nodes(Method m) const;
   uint64_t layout_bytes(Method m) const;
 };
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options = {});
 
-// What trace() and gpu_trace() check before anything else, so that both devices fail alike:
+// Bytes of one node of layout l: 64 for Aila64, 32 for the others (0 for Layout::None).
+uint32_t node_bytes(Layout l);
+
+// What trace() and gpu_trace() check before anything else, so that both devices fail alike
+// (each names its device: a GpuOnly method on Device::Cpu is Error "method 'gpu-stack-aila' runs
+// on the GPU only (--device gpu)", before any other check but the unknown value):
 // throws Error for a value outside the method table (throw_unknown_method) and for a method
 // whose layout the accel lacks while its tree is not empty ("method 'skip-fixed' is
 // unavailable: the accel has no skip-fixed layout", e.g. one not among BuildOptions::methods),
@@ -75,7 +86,8 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
 // raycode-sib on an accel whose tree is past that layout's limits names the limit
 // (raycode_sib_unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
 // limit of 8388608 (23-bit first reference)".
-void check_method(const Accel& accel, Method m);
+// The same holds for gpu-stack-aila past its limits (aila_unavailable).
+void check_method(const Accel& accel, Method m, Device device = Device::Cpu);
 
 // Convert a build tree to the 32-byte standard layout (children adjacent: the converter
 // places them so); throws Error on a malformed tree.

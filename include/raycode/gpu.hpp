@@ -3,6 +3,7 @@
 // by the thin kernels in cuda/. Host only.
 #include <span>
 #include <string>
+#include <vector>
 
 #include "raycode/accel.hpp"
 #include "raycode/geom/ray.hpp"
@@ -21,8 +22,12 @@ struct GpuTiming {
 };
 
 // Uploads the accel's layouts and the rays, traces with options.method/mode (threads ignored),
-// downloads the hits. Throws Error when no GPU is available or a CUDA call fails.
+// downloads the hits. When counters is non-null the counting kernel runs instead of the plain
+// one and the per-ray counters come back too (as trace() gives them on the CPU; gpu-stack-aila's
+// depend on the warp, its speculation). Throws Error when no GPU is available or a CUDA call
+// fails, and check_method's errors for Device::Gpu.
 GpuTiming gpu_trace(const Accel& accel, std::span<const Ray> rays, std::span<Hit> hits,
-                    const TraceOptions& options, int repeat = 1);
+                    const TraceOptions& options, int repeat = 1,
+                    std::vector<RayCounters>* counters = nullptr);
 
 }  // namespace raycode

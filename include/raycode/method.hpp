@@ -21,10 +21,15 @@ Method parse_method(std::string_view id);
 // "raycode" (raycode-axis, raycode-geo, raycode-sib), "trail" (raycode-trail, dist-trail,
 // dist-trail-short), "automaton" (hapala), "reference" (brute).
 std::string_view method_family(Method m);
-// "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo"; "none" for brute's.
+// "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo", "raycode-sib", "aila64"; "none" for brute's.
 std::string_view layout_id(Layout l);
-// Every method, brute first.
+// Throws Error "method 'gpu-stack-aila' runs on the GPU only (--device gpu)" unless m runs on d.
+void check_runs_on(Method m, Device d);
+// Every method, brute first (GPU-only ones included: runs_on says where each runs).
 std::vector<Method> all_methods();
+// The methods that run on device d (runs_on), in the same order: methods_on(Device::Cpu) is
+// every method the CPU tracer accepts.
+std::vector<Method> methods_on(Device d);
 // "all" → every method; otherwise a comma-separated list of ids.
 std::vector<Method> parse_method_list(std::string_view list);
 

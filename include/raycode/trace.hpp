@@ -61,6 +61,7 @@ TraceViews make_trace_views(const Accel& a, uint64_t seed = 1, Place&& place = {
   v.raycode_axis = {place(a.raycode_axis), count(a.raycode_axis)};
   v.raycode_geo = {place(a.raycode_geo), count(a.raycode_geo)};
   v.raycode_sib = {place(a.raycode_sib), count(a.raycode_sib)};
+  v.aila = {place(a.aila), count(a.aila)};
   v.ref_tris = place(a.ref_tris);
   v.ref_prims = place(a.ref_prims);
   v.ref_count = count(a.ref_tris);

@@ -364,6 +364,9 @@ def _check_builder(b, bw, methods, out_dir):
                 raise ReportError(f"{pw}: expected an object")
             field(p, "label", str, pw)
             _check_counters(p, pw)
+        for kind, v in (field(r, "warp_model", dict, mw) or {}).items():
+            if not isinstance(v, dict):
+                raise ReportError(f"{json_path(mw, 'warp_model', kind)}: expected an object")
         rps = field(r, "rays_per_s", dict, mw)
         for kind, v in (rps or {}).items():
             kw = json_path(mw, "rays_per_s", kind)
@@ -1605,6 +1608,23 @@ def section_speed(data, out_dir):
             )
         )
         parts.append(reading_html(reading_speed(c)))
+        # The warp model (raycode report --warp-model; docs/warp-model.md), when present.
+        kinds = sorted({k for m in c.methods for k in (c.get(m, "warp_model") or {})})
+        if kinds:
+            wrows = [
+                [f"{m} ({k})"]
+                + [c.num(m, "warp_model", k, f) for f in ("simd_efficiency", "sectors_per_step")]
+                + [c.num(m, "warp_model", k, "stack", f) for f in ("peak_depth", "local_bytes_used")]
+                for m in c.methods
+                for k in kinds
+                if c.get(m, "warp_model", k) is not None
+            ]
+            parts.append(
+                table_html(
+                    ["warp model", "SIMD efficiency", "32-byte sectors / warp step", "stack peak", "local bytes"],
+                    wrows,
+                )
+            )
     return "".join(parts)
 
 

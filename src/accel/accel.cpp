@@ -6,6 +6,7 @@
 
 #include "raycode/build/tree_stats.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/layout/aila_layout.hpp"
 #include "raycode/layout/raycode_layout.hpp"
 #include "raycode/layout/raycode_sib_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
@@ -77,6 +78,10 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
     a.raycode_sib = make_raycode_sib_layout(a.tree, nullptr, &a.raycode_sib_unavailable);
     validate(a.raycode_sib, refs);
   }
+  if (needs(methods, Layout::Aila64)) {
+    a.aila = make_aila_layout(a.tree, nullptr, &a.aila_unavailable);
+    validate(a.aila, refs);
+  }
   return a;
 }
 
@@ -92,6 +97,7 @@ uint64_t layout_size(const Accel& a, Layout l) {
     case Layout::RaycodeAxis: return a.raycode_axis.size();
     case Layout::RaycodeGeo: return a.raycode_geo.size();
     case Layout::RaycodeSib: return a.raycode_sib.size();
+    case Layout::Aila64: return a.aila.size();
   }
   return 0;
 }
@@ -103,11 +109,24 @@ uint64_t Accel::layout_nodes(Method m) const {
   return layout_size(*this, layout_of(m));
 }
 
-uint64_t Accel::layout_bytes(Method m) const { return layout_nodes(m) * 32u; }
+uint32_t node_bytes(Layout l) {
+  switch (l) {
+    case Layout::None: return 0;
+    case Layout::Aila64: return sizeof(AilaNode);
+    default: return 32;
+  }
+}
 
-void check_method(const Accel& accel, Method m) {
+uint64_t Accel::layout_bytes(Method m) const { return layout_nodes(m) * node_bytes(layout_of(m)); }
+
+void check_method(const Accel& accel, Method m, Device device) {
   if (!is_known(m)) throw_unknown_method(m);
+  check_runs_on(m, device);
   const Layout l = layout_of(m);
+  if (l == Layout::Aila64 && !accel.tree.empty() && accel.aila.empty() &&
+      !accel.aila_unavailable.empty())
+    throw Error(
+        fmt::format("method '{}' is unavailable: {}", method_id(m), accel.aila_unavailable));
   if (l == Layout::RaycodeSib && !accel.tree.empty() && accel.raycode_sib.empty() &&
       !accel.raycode_sib_unavailable.empty())
     throw Error(fmt::format("method '{}' is unavailable: {}", method_id(m),

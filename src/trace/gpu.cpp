@@ -65,8 +65,8 @@ std::string gpu_name() {
 }
 
 GpuTiming gpu_trace(const Accel& a, std::span<const Ray> rays, std::span<Hit> hits,
-                    const TraceOptions& options, int repeat) {
-  check_method(a, options.method);
+                    const TraceOptions& options, int repeat, std::vector<RayCounters>* counters) {
+  check_method(a, options.method, Device::Gpu);
   std::string why;
   if (!gpu_available(&why)) throw Error(why);
   if (hits.size() != rays.size()) throw Error("gpu_trace: hits and rays differ in length");
@@ -82,6 +82,7 @@ GpuTiming gpu_trace(const Accel& a, std::span<const Ray> rays, std::span<Hit> hi
   });
   const DeviceBuffer d_rays(rays.size_bytes(), rays.data());
   const DeviceBuffer d_hits(hits.size_bytes());
+  const DeviceBuffer d_counters(counters ? rays.size() * sizeof(RayCounters) : 0);
   timing.upload_ms = ms_since(t0);
 
   cudaEvent_t start, stop;
@@ -93,7 +94,7 @@ GpuTiming gpu_trace(const Accel& a, std::span<const Ray> rays, std::span<Hit> hi
     if (!rays.empty() &&
         !launch_trace(options.method, options.mode == HitMode::Any, v,
                       static_cast<const Ray*>(d_rays.ptr), static_cast<Hit*>(d_hits.ptr),
-                      uint32_t(rays.size()), nullptr))
+                      uint32_t(rays.size()), static_cast<RayCounters*>(d_counters.ptr), nullptr))
       throw_unknown_method(options.method);
     check(cudaGetLastError(), "kernel launch");
     check(cudaEventRecord(stop), "cudaEventRecord");
@@ -108,6 +109,13 @@ GpuTiming gpu_trace(const Accel& a, std::span<const Ray> rays, std::span<Hit> hi
   if (!hits.empty())
     check(cudaMemcpy(hits.data(), d_hits.ptr, hits.size() * sizeof(Hit), cudaMemcpyDeviceToHost),
           "cudaMemcpy");
+  if (counters) {
+    counters->assign(rays.size(), RayCounters{});
+    if (!rays.empty())
+      check(cudaMemcpy(counters->data(), d_counters.ptr, rays.size() * sizeof(RayCounters),
+                       cudaMemcpyDeviceToHost),
+            "cudaMemcpy");
+  }
   timing.download_ms = ms_since(t0);
   return timing;
 }
@@ -120,8 +128,8 @@ bool gpu_available(std::string* why) {
 }
 std::string gpu_name() { return "raycode was built without CUDA"; }
 GpuTiming gpu_trace(const Accel& a, std::span<const Ray>, std::span<Hit>, const TraceOptions& options,
-                    int) {
-  check_method(a, options.method);
+                    int, std::vector<RayCounters>*) {
+  check_method(a, options.method, Device::Gpu);
   throw Error("raycode was built without CUDA (no nvcc at configure time)");
 }
 

@@ -11,7 +11,7 @@ namespace raycode {
 namespace {
 
 constexpr std::array<std::pair<Method, std::string_view>, kMethodCount> kMethods = {{
-#define RAYCODE_METHOD_ROW(name, id, layout) {Method::name, id},
+#define RAYCODE_METHOD_ROW(name, id, layout, runs) {Method::name, id},
     RAYCODE_METHODS(RAYCODE_METHOD_ROW)
 #undef RAYCODE_METHOD_ROW
 }};
@@ -34,7 +34,8 @@ std::string_view method_family(Method m) {
   switch (m) {
     case Method::Brute: return "reference";
     case Method::StackDist:
-    case Method::StackAxis: return "stack";
+    case Method::StackAxis:
+    case Method::GpuStackAila: return "stack";
     case Method::StackNaive:
     case Method::StackRandom: return "naive";
     case Method::SkipFixed:
@@ -69,6 +70,7 @@ std::string_view layout_id(Layout l) {
     case Layout::RaycodeAxis: return "raycode-axis";
     case Layout::RaycodeGeo: return "raycode-geo";
     case Layout::RaycodeSib: return "raycode-sib";
+    case Layout::Aila64: return "aila64";
   }
   return "?";
 }
@@ -76,6 +78,18 @@ std::string_view layout_id(Layout l) {
 std::vector<Method> all_methods() {
   std::vector<Method> v;
   for (const auto& [m, id] : kMethods) v.push_back(m);
+  return v;
+}
+
+void check_runs_on(Method m, Device d) {
+  if (!runs_on(m, d))
+    throw Error(fmt::format("method '{}' runs on the GPU only (--device gpu)", method_id(m)));
+}
+
+std::vector<Method> methods_on(Device d) {
+  std::vector<Method> v;
+  for (const auto& [m, id] : kMethods)
+    if (runs_on(m, d)) v.push_back(m);
   return v;
 }
 

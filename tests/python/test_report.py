@@ -28,7 +28,7 @@ SCRIPT = ROOT / "python" / "report" / "raycode_report.py"
 BIN = os.environ.get("RAYCODE_BIN", "build/release/bin/raycode")
 CHROMIUM = "/usr/bin/chromium"
 METHODS = ["stack-dist", "skip-fixed", "raycode-geo", "stack-naive"]
-REPORT_ARGS = ["--scene", "proc:atrium:5000", "--quick", "--methods", ",".join(METHODS)]
+REPORT_ARGS = ["--scene", "proc:atrium:5000", "--quick", "--warp-model", "--methods", ",".join(METHODS)]
 HEADINGS = [
     "Findings",
     "1. Direction dependence",
@@ -105,6 +105,19 @@ def test_report_measures_what_it_was_asked(results):
     assert [b["builder"] for b in scene["builders"]] == ["sah", "sbvh"]
     for b in scene["builders"]:
         assert sorted(b["methods"]) == sorted(METHODS)
+
+
+def test_report_has_the_warp_model_of_every_method(results):
+    # raycode report --warp-model (docs/warp-model.md): per method and kind, SIMD efficiency in
+    # (0, 1], lane steps = efficiency x 32 x warp steps, and stack figures for the stack methods.
+    for b in results["scenes"][0]["builders"]:
+        for m in METHODS:
+            wm = b["methods"][m]["warp_model"]
+            assert set(wm) >= {"primary", "diffuse"}, m
+            for kind, w in wm.items():
+                assert 0 < w["simd_efficiency"] <= 1, (m, kind)
+                assert w["lane_steps"] == pytest.approx(w["simd_efficiency"] * w["lanes"] * w["warp_steps"]), (m, kind)
+                assert (w["stack"] is not None) == m.startswith("stack-"), (m, kind)
 
 
 def test_page_opens_from_disk_with_every_image(loaded, page, report_dir, results):

@@ -116,6 +116,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
     bool fetched = true;  // node's record is read (for the counters only)
     ctr.node_visit();
     record_visit(ctr, cur);
+    record_fetch(ctr, cur);
     if (--steps == 0) return;
     if (!node->is_leaf()) {
       // Inner: test both children (one 64-byte line), go to the nearer hit one. The choices
@@ -128,6 +129,8 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       ctr.box_test(rc.nodes[c + 1].box, ray, tmin, tmax);
       record_box_test(ctr, c);
       record_box_test(ctr, c + 1);
+      record_fetch_more(ctr, c);
+      record_fetch_more(ctr, c + 1);
       const SlabHit h0 = intersect_box(rc.nodes[c].box, ray, tmin, tmax);
       const SlabHit h1 = intersect_box(rc.nodes[c + 1].box, ray, tmin, tmax);
       if (h0.hit || h1.hit) {
@@ -169,7 +172,10 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
         continue;
       }
       // Climb depth − j levels; the records strictly between are fetched for their links.
-      if (depth > j && !fetched) ctr.node_visit();
+      if (depth > j && !fetched) {
+        ctr.node_visit();
+        record_fetch(ctr, cur);
+      }
       for (uint32_t up = depth - j; up > 0;) {
         RAYCODE_DCHECK(node == &rc.nodes[cur] && (cur | 1u) < n);
         cur = raycode_parent(rc.nodes, cur);  // the pair's link fields (one cache line)
@@ -178,6 +184,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
         if (--up == 0) break;
         node = &rc.nodes[cur];
         ctr.node_visit();
+        record_fetch(ctr, cur);
         if (--steps == 0) return;
       }
       depth = j;
@@ -191,6 +198,7 @@ RAYCODE_HD void traverse_dist_trail_slots(const RayCodeView rc, const BoxRay& ra
       fetched = true;
       if (intersect_box(node->box, ray, tmin, tmax).hit) break;
       ctr.node_visit();  // missed: culled, its record read
+      record_fetch(ctr, cur);
       if (--steps == 0) return;
     }
   }

@@ -30,6 +30,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
   // The root has no sibling: test it, then start the automaton at its near child.
   const RayCodeNode* node = &rc.nodes[0];
   ctr.node_visit();
+  record_fetch(ctr, 0);
   ctr.box_test(node->box, ray, tmin, tmax);
   record_box_test(ctr, 0);
   if (!intersect_box(node->box, ray, tmin, tmax).hit) return;
@@ -51,6 +52,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
       RAYCODE_DCHECK(p < rc.node_count);
       node = &rc.nodes[p];
       ctr.node_visit();
+      record_fetch(ctr, p);
       if (cur == node->first_child(code)) {  // near child done: on to the far child
         cur = 2 * node->first() + 1 - cur;
         state = State::FromSibling;
@@ -63,6 +65,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
     RAYCODE_DCHECK(cur < rc.node_count);
     node = &rc.nodes[cur];
     ctr.node_visit();
+    record_fetch(ctr, cur);
     ctr.box_test(node->box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     const bool hit = intersect_box(node->box, ray, tmin, tmax).hit;
@@ -84,6 +87,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
       RAYCODE_DCHECK(cur < rc.node_count);
       node = &rc.nodes[cur];
       ctr.node_visit();
+      record_fetch(ctr, cur);
       ctr.parent_step();
       state = State::FromChild;
     }

@@ -35,6 +35,7 @@ RAYCODE_HD void traverse_raycode(const RayCodeView rc, const BoxRay& ray, float 
     RAYCODE_DCHECK(cur < rc.node_count);
     const RayCodeNode* node = &rc.nodes[cur];
     ctr.node_visit();
+    record_fetch(ctr, cur);
     ctr.box_test(node->box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     if (--steps == 0) return;
@@ -53,6 +54,7 @@ RAYCODE_HD void traverse_raycode(const RayCodeView rc, const BoxRay& ray, float 
       RAYCODE_DCHECK(p < rc.node_count);
       node = &rc.nodes[p];
       ctr.node_visit();
+      record_fetch(ctr, p);
       if (--steps == 0) return;
       const uint32_t first = node->first_child(code);
       if (cur == first) {               // cur = L(P,d): go to R(P,d), its sibling

@@ -42,6 +42,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
   uint32_t cur = 0;
   const RayCodeSibNode* node = &rc.nodes[0];
   ctr.node_visit();
+  record_fetch(ctr, 0);
   for (;;) {
     // Arrive at cur (its record `node` already fetched): test its own box against
     // [tmin, tmax] (tmax = closest hit so far).
@@ -54,6 +55,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
         RAYCODE_DCHECK(cur < rc.node_count);
         node = &rc.nodes[cur];
         ctr.node_visit();
+        record_fetch(ctr, cur);
         continue;
       }
       if (leaf(node->first_ref(), node->count(), tmax) && is_any_hit<HitKind>) return;
@@ -63,6 +65,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
       RAYCODE_DCHECK(cur < rc.node_count);
       node = &rc.nodes[cur];
       ctr.node_visit();
+      record_fetch(ctr, cur);
       continue;
     }
     // cur is a second child: climb. p is the node whose subtree is done.
@@ -74,6 +77,7 @@ RAYCODE_HD void traverse_raycode_sib(const RayCodeSibView rc, const BoxRay& ray,
       RAYCODE_DCHECK((p ^ 1u) < rc.node_count);
       node = &rc.nodes[p ^ 1u];
       ctr.node_visit();
+      record_fetch(ctr, p ^ 1u);
       if (--steps == 0) return;
       if (node->is_first(p, code)) {   // p was first: its sibling is next, already fetched
         cur = p ^ 1u;

@@ -44,6 +44,7 @@ RAYCODE_HD void traverse_raycode_trail(const RayCodeView rc, const BoxRay& ray, 
     RAYCODE_DCHECK(cur < rc.node_count);
     const RayCodeNode* node = &rc.nodes[cur];
     ctr.node_visit();
+    record_fetch(ctr, cur);
     ctr.box_test(node->box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     if (--steps == 0) return;
@@ -68,6 +69,7 @@ RAYCODE_HD void traverse_raycode_trail(const RayCodeView rc, const BoxRay& ray, 
         if ((cur | 1u) >= rc.node_count) return;  // corrupted parent link (or its pair)
         node = &rc.nodes[cur];
         ctr.node_visit();
+        record_fetch(ctr, cur);
         if (--steps == 0) return;
       }
     }

@@ -26,6 +26,7 @@ RAYCODE_HD void traverse_skip(const SkipView skip, const BoxRay& ray, float tmin
     // The loop bound keeps k in range; an inner node's skip index may end the walk (= n).
     RAYCODE_DCHECK(node.is_leaf() || node.index <= n);
     ctr.node_visit();
+    record_fetch(ctr, k);
     ctr.box_test(node.box, ray, tmin, tmax);
     record_box_test(ctr, k);
     const bool hit = intersect_box(node.box, ray, tmin, tmax).hit;

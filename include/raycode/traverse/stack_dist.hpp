@@ -33,6 +33,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
   for (;;) {
     ctr.node_visit();
     record_visit(ctr, cur);
+    record_fetch(ctr, cur);
     RAYCODE_DCHECK(cur < bvh.node_count);
     const Bvh32Node& n = bvh.nodes[cur];
     if (n.is_leaf()) {
@@ -46,12 +47,15 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
       ctr.box_test(bvh.nodes[c + 1].box, ray, tmin, tmax);
       record_box_test(ctr, c);
       record_box_test(ctr, c + 1);
+      record_fetch_more(ctr, c);
+      record_fetch_more(ctr, c + 1);
       const SlabHit h0 = intersect_box(bvh.nodes[c].box, ray, tmin, tmax);
       const SlabHit h1 = intersect_box(bvh.nodes[c + 1].box, ray, tmin, tmax);
       if (h0.hit && h1.hit) {
         const bool second_nearer = h1.tnear < h0.tnear;
         RAYCODE_DCHECK(sp < kMaxDepth);
         stack[sp++] = {second_nearer ? c : c + 1, second_nearer ? h0.tnear : h1.tnear};
+        record_push(ctr);
         cur = second_nearer ? c + 1 : c;
         continue;
       }
@@ -64,6 +68,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
     for (;;) {
       if (sp == 0) return;
       const Entry e = stack[--sp];
+      record_pop(ctr);
       if (entry_within(e.tnear, tmax)) {
         cur = e.node;
         break;

@@ -27,6 +27,7 @@ RAYCODE_HD void traverse_stack_own_box(const Bvh32View bvh, const BoxRay& ray, f
     RAYCODE_DCHECK(cur < bvh.node_count);
     const Bvh32Node& n = bvh.nodes[cur];
     ctr.node_visit();
+    record_fetch(ctr, cur);
     ctr.box_test(n.box, ray, tmin, tmax);
     record_box_test(ctr, cur);
     if (intersect_box(n.box, ray, tmin, tmax).hit) {
@@ -35,6 +36,7 @@ RAYCODE_HD void traverse_stack_own_box(const Bvh32View bvh, const BoxRay& ray, f
         const uint32_t s = order.first_child_bit(n, ray);
         RAYCODE_DCHECK(sp < kMaxDepth && uint64_t(n.index) + 1 < bvh.node_count);
         stack[sp++] = n.index + (s ^ 1u);
+        record_push(ctr);
         cur = n.index + s;
         continue;
       }
@@ -42,6 +44,7 @@ RAYCODE_HD void traverse_stack_own_box(const Bvh32View bvh, const BoxRay& ray, f
     }
     if (sp == 0) return;
     cur = stack[--sp];
+    record_pop(ctr);
   }
 }
 

@@ -7,6 +7,7 @@
 #include "raycode/geom/ray.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/traverse/triangle_leaf.hpp"
+#include "raycode/layout/aila_node.hpp"
 #include "raycode/layout/bvh32.hpp"
 #include "raycode/layout/raycode_node.hpp"
 #include "raycode/layout/raycode_sib_node.hpp"
@@ -19,6 +20,7 @@
 #include "raycode/traverse/raycode_sib.hpp"
 #include "raycode/traverse/raycode_trail.hpp"
 #include "raycode/traverse/skip.hpp"
+#include "raycode/traverse/stack_aila.hpp"
 #include "raycode/traverse/stack_axis.hpp"
 #include "raycode/traverse/stack_dist.hpp"
 #include "raycode/traverse/stack_naive.hpp"
@@ -32,6 +34,7 @@ struct TraceViews {
   SkipView skip_fixed, skip_random;
   RayCodeView raycode_axis, raycode_geo;
   RayCodeSibView raycode_sib;
+  AilaView aila;  // gpu-stack-aila
   const Triangle* ref_tris = nullptr;   // per reference
   const uint32_t* ref_prims = nullptr;  // per reference
   uint32_t ref_count = 0;               // entries of ref_tris and ref_prims
@@ -80,6 +83,8 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     traverse_raycode_sib<HitKind>(v.raycode_sib, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::Hapala) {
     traverse_hapala<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (M == Method::GpuStackAila) {
+    traverse_stack_aila<HitKind>(v.aila, br, ray.tmin, tmax, leaf, ctr);
   } else {
     static_assert(sizeof(MethodTag<M>) == 0, "a row of RAYCODE_METHODS has no traversal here");
   }
