@@ -31,8 +31,7 @@ struct BenchArgs {
   uint32_t width = 256, height = 256, repeat = 3;
   std::string threads_list = "1,all";
   std::string json;
-  std::string eye, at, up;
-  float fov = 65.f;
+  CameraOptions camera;
   uint64_t seed = 1;
   bool no_embree = false, octant_dirs = false, warp_model = false;
   std::string warp_tile = "8x4";
@@ -96,11 +95,7 @@ int run_bench(const BenchArgs& a) {
   if (!a.no_embree) fmt::print("no Embree rows: raycode was built without Embree 3 (RAYCODE_EMBREE)\n");
 #endif
   const std::string device = cpu_device_name();
-  Camera cam = default_camera(scene.bounds());
-  if (!a.eye.empty()) cam.eye = parse_vec3(a.eye, "--eye");
-  if (!a.at.empty()) cam.at = parse_vec3(a.at, "--at");
-  if (!a.up.empty()) cam.up = parse_vec3(a.up, "--up");
-  cam.fov_deg = a.fov;
+  const Camera cam = a.camera.camera(scene.bounds());
 
   nlohmann::json results = nlohmann::json::array(), warp_results = nlohmann::json::array();
   std::string rate_heads;
@@ -274,10 +269,7 @@ Command add_bench_command(CLI::App& app) {
   sub->add_option("--threads-list", a->threads_list, "Thread counts to time, e.g. 1,all (default)");
   sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
   sub->add_option("--json", a->json, "Write all results as JSON to this file");
-  sub->add_option("--eye", a->eye, "Camera of primary and secondary rays: position x,y,z (default from the bounds)");
-  sub->add_option("--at", a->at, "Camera target x,y,z");
-  sub->add_option("--up", a->up, "Camera up x,y,z (default 0,1,0)");
-  sub->add_option("--fov", a->fov, "Vertical field of view in degrees (default 65)");
+  a->camera.add_to(sub, "Camera of primary and secondary rays,");
   sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
   sub->add_flag("--no-embree", a->no_embree, "Leave out the Embree rows");
   sub->add_flag("--warp-model", a->warp_model,

@@ -14,8 +14,8 @@ struct RaysArgs {
   std::string scene = kDefaultScene;
   std::string kind = "primary";
   std::string out;
-  std::string eye, at, up, dir, origin, light;
-  float fov = 65.f;
+  CameraOptions camera;
+  std::string dir, origin, light;
   uint32_t width = 640, height = 480, spp = 1;
   uint64_t seed = 1;
   float ao_distance = 0.f;  // 0 = default
@@ -33,11 +33,7 @@ int run_rays(const RaysArgs& a) {
   if (!a.light.empty()) o.light = parse_vec3(a.light, "--light");
   if (a.ao_distance != 0.f) o.ao_distance = a.ao_distance;
   const Scene scene = load_scene_cli(a.scene);
-  Camera cam = default_camera(scene.bounds());
-  if (!a.eye.empty()) cam.eye = parse_vec3(a.eye, "--eye");
-  if (!a.at.empty()) cam.at = parse_vec3(a.at, "--at");
-  if (!a.up.empty()) cam.up = parse_vec3(a.up, "--up");
-  cam.fov_deg = a.fov;
+  const Camera cam = a.camera.camera(scene.bounds());
   o.camera = cam;
   // The secondary kinds trace primary rays through the SAH tree (stack-dist).
   Accel accel;
@@ -66,10 +62,7 @@ Command add_rays_command(CLI::App& app) {
   sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--kind", a->kind, "primary, ao, diffuse, shadow, dir or inside (default primary)");
   sub->add_option("--out", a->out, "Output rays file (.npy)")->required();
-  sub->add_option("--eye", a->eye, "Camera position x,y,z (default: from the scene bounds)");
-  sub->add_option("--at", a->at, "Camera target x,y,z (default: the bounds' centre)");
-  sub->add_option("--up", a->up, "Camera up x,y,z (default 0,1,0)");
-  sub->add_option("--fov", a->fov, "Vertical field of view in degrees (default 65)");
+  a->camera.add_to(sub);
   sub->add_option("--width", a->width, "Image / grid width (default 640)");
   sub->add_option("--height", a->height, "Image / grid height (default 480)");
   sub->add_option("--spp", a->spp, "primary: samples per pixel, jittered when > 1 (default 1)");

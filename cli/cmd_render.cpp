@@ -26,8 +26,7 @@ namespace {
 struct RenderArgs {
   std::string scene = kDefaultScene;
   std::string out;
-  std::string eye, at, up;
-  float fov = 65.f;
+  CameraOptions camera;
   uint32_t width = 640, height = 480;
   std::string method = "stack-dist", builder = "sah", heat;
   std::optional<float> scale_max;
@@ -62,17 +61,10 @@ int run_render(const RenderArgs& a) {
   const std::string label = heat ? std::string(heat_quantity_label(*heat)) : std::string();
   const uint64_t image_width = uint64_t(a.width) + (heat ? heat_bar_width(a.height, label) : 0);
   check_png_size(image_width, a.height);
-  std::optional<Vec3f> eye, at, up;
-  if (!a.eye.empty()) eye = parse_vec3(a.eye, "--eye");
-  if (!a.at.empty()) at = parse_vec3(a.at, "--at");
-  if (!a.up.empty()) up = parse_vec3(a.up, "--up");
+  (void)a.camera.camera(Box3f::empty());  // malformed camera options before the scene is loaded
 
   const Scene scene = load_scene_cli(a.scene);
-  Camera cam = default_camera(scene.bounds());
-  if (eye) cam.eye = *eye;
-  if (at) cam.at = *at;
-  if (up) cam.up = *up;
-  cam.fov_deg = a.fov;
+  const Camera cam = a.camera.camera(scene.bounds());
   (void)primary_rays(cam, 1, 1);  // the camera's errors (primary_rays') before the build
   const Accel accel = build_accel_cli(scene, builder, {method});
   check_method(accel, method);
@@ -121,10 +113,7 @@ Command add_render_command(CLI::App& app) {
       app.add_subcommand("render", "Render the shaded image or a heat map of the counters (.png)");
   sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--out", a->out, "Output image (.png)")->required();
-  sub->add_option("--eye", a->eye, "Camera position x,y,z (default: from the scene bounds)");
-  sub->add_option("--at", a->at, "Camera target x,y,z (default: the bounds' centre)");
-  sub->add_option("--up", a->up, "Camera up x,y,z (default 0,1,0)");
-  sub->add_option("--fov", a->fov, "Vertical field of view in degrees (default 65)");
+  a->camera.add_to(sub);
   sub->add_option("--width", a->width, "Image width (default 640)");
   sub->add_option("--height", a->height, "Image height (default 480)");
   sub->add_option("--method", a->method, "Method id tracing the image (default stack-dist)");

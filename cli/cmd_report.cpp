@@ -41,8 +41,7 @@ struct ReportArgs {
   std::vector<std::string> scenes;
   std::string builders = "sah,sbvh", methods = "all", out = "out/report";
   std::vector<std::string> inside;
-  std::string eye, at, up;
-  float fov = 65.f;
+  CameraOptions camera;
   bool quick = false, warp_model = false;
   uint64_t seed = 1;
 };
@@ -446,8 +445,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
   if (specs.empty()) specs = {"proc:atrium", "proc:spheres", "proc:terrain", "proc:soup"};
   for (const std::string& spec : specs)
     if (spec.rfind("proc:", 0) != 0) check_input_file(spec);
-  for (const std::string* v : {&a.eye, &a.at, &a.up})
-    if (!v->empty()) parse_vec3(*v, "--eye/--at/--up");
+  (void)a.camera.camera(Box3f::empty());  // malformed camera options
   std::error_code ec;
   fs::create_directories(fs::path(a.out) / "img", ec);
   if (ec) throw Error(fmt::format("--out {}: cannot create the folder: {}", a.out, ec.message()));
@@ -477,14 +475,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
     const Box3f bounds = in.scene.bounds();
     in.inside.push_back({"centre", bounds.center()});
     for (const auto& p : points) in.inside.push_back(p);
-    if (!a.eye.empty() || !a.at.empty() || !a.up.empty()) {
-      Camera c = default_camera(bounds);
-      if (!a.eye.empty()) c.eye = parse_vec3(a.eye, "--eye");
-      if (!a.at.empty()) c.at = parse_vec3(a.at, "--at");
-      if (!a.up.empty()) c.up = parse_vec3(a.up, "--up");
-      c.fov_deg = a.fov;
-      in.picture = c;
-    }
+    if (a.camera.given()) in.picture = a.camera.camera(bounds);
     inputs.push_back(std::move(in));
   }
   std::string gpu_why;
@@ -584,11 +575,7 @@ Command add_report_command(CLI::App& app) {
   sub->add_option(
       "--inside", a->inside,
       "A further origin x,y,z for the inside rays (repeatable; the centre is always one)");
-  sub->add_option("--eye", a->eye,
-                  "Picture camera position x,y,z (default: from the scene bounds)");
-  sub->add_option("--at", a->at, "Picture camera target x,y,z");
-  sub->add_option("--up", a->up, "Picture camera up x,y,z (default 0,1,0)");
-  sub->add_option("--fov", a->fov, "Picture camera vertical field of view in degrees (default 65)");
+  a->camera.add_to(sub, "Picture camera");
   sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
   sub->add_flag("--warp-model", a->warp_model,
                 "Also the warp model of the speed rays per method (docs/warp-model.md)");

@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <cmath>
 #include <limits>
 
 #include "progress.hpp"
@@ -52,11 +52,12 @@ std::vector<Method> parse_cli_methods(const std::string& list, Device device) {
 uint32_t parse_thread_count(const std::string& text, const std::string& option) {
   uint64_t n = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-  if (ptr != text.data() + text.size() || (ec != std::errc() && ec != std::errc::result_out_of_range) ||
-      text.empty())
+  if (ptr != text.data() + text.size() ||
+      (ec != std::errc() && ec != std::errc::result_out_of_range) || text.empty())
     throw Error(fmt::format("{}: '{}' is not a thread count", option, text));
   if (ec == std::errc::result_out_of_range || n > kMaxThreads)
-    throw Error(fmt::format("{}: {} threads is more than the maximum of {}", option, text, kMaxThreads));
+    throw Error(
+        fmt::format("{}: {} threads is more than the maximum of {}", option, text, kMaxThreads));
   return uint32_t(n);
 }
 
@@ -67,7 +68,8 @@ std::vector<uint32_t> parse_threads_list(const std::string& list) {
       out.push_back(0);
       continue;
     }
-    if (p.empty() || p.find_first_not_of("0123456789") != std::string::npos || p.find_first_not_of('0') == std::string::npos)
+    if (p.empty() || p.find_first_not_of("0123456789") != std::string::npos ||
+        p.find_first_not_of('0') == std::string::npos)
       throw Error(fmt::format("--threads-list: '{}' is not a positive thread count or 'all'", p));
     out.push_back(parse_thread_count(p, "--threads-list"));
   }
@@ -81,8 +83,10 @@ static std::filesystem::path scene_cache_dir() {
     if (std::string_view(c) == "off") return {};
     return c;
   }
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "raycode";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "raycode";
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    return std::filesystem::path(x) / "raycode";
+  if (const char* h = std::getenv("HOME"); h && *h)
+    return std::filesystem::path(h) / ".cache" / "raycode";
   return {};
 }
 
@@ -124,20 +128,20 @@ double best_seconds(uint32_t repeats, const std::function<void()>& f, const std:
 
 nlohmann::json warp_model_json(const WarpModelStats& s, const WarpOrder& order) {
   const WarpTally& t = s.tally;
-  nlohmann::json j = {{"lanes", kWarpLanes},
-                      {"order", order.width == 0 ? std::string("launch")
-                                                 : fmt::format("tiles {}x{}", order.tile_w,
-                                                               order.tile_h)},
-                      {"rays", t.rays},
-                      {"warps", t.warps},
-                      {"lane_steps", t.lane_steps},
-                      {"warp_steps", t.warp_steps},
-                      {"sectors", t.sectors},
-                      {"node_bytes", s.node_bytes},
-                      {"simd_efficiency", s.simd_efficiency()},
-                      {"sectors_per_step", s.sectors_per_step()},
-                      {"sectors_per_lane_step", s.sectors_per_lane_step()},
-                      {"stack", nullptr}};
+  nlohmann::json j = {
+      {"lanes", kWarpLanes},
+      {"order", order.width == 0 ? std::string("launch")
+                                 : fmt::format("tiles {}x{}", order.tile_w, order.tile_h)},
+      {"rays", t.rays},
+      {"warps", t.warps},
+      {"lane_steps", t.lane_steps},
+      {"warp_steps", t.warp_steps},
+      {"sectors", t.sectors},
+      {"node_bytes", s.node_bytes},
+      {"simd_efficiency", s.simd_efficiency()},
+      {"sectors_per_step", s.sectors_per_step()},
+      {"sectors_per_lane_step", s.sectors_per_lane_step()},
+      {"stack", nullptr}};
   if (s.stack_entry_bytes)
     j["stack"] = {{"entry_bytes", s.stack_entry_bytes},
                   {"pushes_per_ray", s.pushes_per_ray()},
@@ -149,10 +153,28 @@ nlohmann::json warp_model_json(const WarpModelStats& s, const WarpOrder& order) 
   return j;
 }
 
+void CameraOptions::add_to(CLI::App* sub, const std::string& whose) {
+  sub->add_option("--eye", eye, whose + " position x,y,z (default: from the scene bounds)");
+  sub->add_option("--at", at, whose + " target x,y,z (default: the bounds' centre)");
+  sub->add_option("--up", up, whose + " up x,y,z (default 0,1,0)");
+  sub->add_option("--fov", fov, whose + " vertical field of view in degrees (default 65)");
+}
+
+Camera CameraOptions::camera(const Box3f& bounds) const {
+  Camera c = bounds.is_empty() ? Camera{} : default_camera(bounds);
+  if (!eye.empty()) c.eye = parse_vec3(eye, "--eye");
+  if (!at.empty()) c.at = parse_vec3(at, "--at");
+  if (!up.empty()) c.up = parse_vec3(up, "--up");
+  c.fov_deg = fov;
+  return c;
+}
+
 PendingFile prepare_json_file(const std::string& path, const std::string& text) {
   return PendingFile(path, {text, "\n"});
 }
 
-void write_json_file(const std::string& path, const std::string& text) { prepare_json_file(path, text).commit(); }
+void write_json_file(const std::string& path, const std::string& text) {
+  prepare_json_file(path, text).commit();
+}
 
 }  // namespace raycode::cli

@@ -1,13 +1,11 @@
 #pragma once
 // Helpers shared by the subcommands of the raycode CLI.
 #include <CLI/CLI.hpp>
-
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <new>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -15,6 +13,7 @@
 #include "raycode/core/error.hpp"
 #include "raycode/file_io.hpp"
 #include "raycode/method.hpp"
+#include "raycode/raygen.hpp"
 #include "raycode/scene.hpp"
 #include "raycode/warp_model.hpp"
 
@@ -35,6 +34,18 @@ Command add_report_command(CLI::App& app);
 
 // "x,y,z" → Vec3f; throws Error naming the option on anything else.
 Vec3f parse_vec3(const std::string& text, const std::string& option);
+
+// The camera options of rays, bench, render and report: --eye, --at, --up ("x,y,z") and --fov.
+struct CameraOptions {
+  std::string eye, at, up;
+  float fov = 65.f;
+  // Adds the four options; `whose` starts their help ("Camera", "Picture camera").
+  void add_to(CLI::App* sub, const std::string& whose = "Camera");
+  bool given() const { return !eye.empty() || !at.empty() || !up.empty(); }
+  // default_camera(bounds) with the given parts in its place; Error naming a malformed option.
+  // With an empty box it only checks the options (before any long work).
+  Camera camera(const Box3f& bounds) const;
+};
 // The CLI's method lists: "all" = every method that runs on `device` except brute (O(N) per ray:
 // name it to run it), otherwise comma-separated ids (parse_method's errors; a GPU-only method
 // named for the CPU is check_method's error).

@@ -1,5 +1,5 @@
 // Thin __global__ wrappers: one thread per ray, the body is trace_ray (traverse/trace_ray.hpp), the
-// same code the CPU batch tracer runs. The counting kernel is the same body with Counting.
+// same code the CPU batch tracer runs (trace_one; the counting build with Counting).
 // gpu-stack-aila runs as Aila & Laine's persistent warps (persistent_kernel).
 #include <cuda_runtime.h>
 
@@ -10,26 +10,22 @@
 
 namespace raycode {
 
-template <Method M, class HitKind>
-__global__ void trace_kernel(TraceViews v, const Ray* rays, Hit* hits, uint32_t n) {
-  const uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-  if (i >= n) return;
-  Counters<Plain> ctr;
+// One ray: the body of every kernel. Counting also writes the ray's counters.
+template <Method M, class HitKind, class CountKind>
+__device__ void trace_one(const TraceViews& v, const Ray* rays, Hit* hits, RayCounters* counters,
+                          uint32_t i) {
+  Counters<CountKind> ctr;
   Hit h;
-  trace_ray<M, HitKind, Plain>(v, rays[i], i, h, ctr);
+  trace_ray<M, HitKind, CountKind>(v, rays[i], i, h, ctr);
   hits[i] = h;
+  if constexpr (std::is_same_v<CountKind, Counting>) counters[i] = ctr.c;
 }
 
-template <Method M, class HitKind>
-__global__ void count_kernel(TraceViews v, const Ray* rays, Hit* hits, RayCounters* counters,
+template <Method M, class HitKind, class CountKind>
+__global__ void trace_kernel(TraceViews v, const Ray* rays, Hit* hits, RayCounters* counters,
                              uint32_t n) {
   const uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-  if (i >= n) return;
-  Counters<Counting> ctr;
-  Hit h;
-  trace_ray<M, HitKind, Counting>(v, rays[i], i, h, ctr);
-  hits[i] = h;
-  counters[i] = ctr.c;
+  if (i < n) trace_one<M, HitKind, CountKind>(v, rays, hits, counters, i);
 }
 
 // The next unclaimed ray of a persistent launch.
@@ -49,13 +45,7 @@ __global__ void persistent_kernel(TraceViews v, const Ray* rays, Hit* hits, RayC
     base = __shfl_sync(0xFFFFFFFFu, base, 0);
     if (base >= n) return;
     const uint32_t i = base + lane;
-    if (i < n) {
-      Counters<CountKind> ctr;
-      Hit h;
-      trace_ray<M, HitKind, CountKind>(v, rays[i], i, h, ctr);
-      hits[i] = h;
-      if constexpr (std::is_same_v<CountKind, Counting>) counters[i] = ctr.c;
-    }
+    if (i < n) trace_one<M, HitKind, CountKind>(v, rays, hits, counters, i);
     __syncwarp();
   }
 }
@@ -75,21 +65,24 @@ static void launch_persistent(const TraceViews& v, const Ray* rays, Hit* hits, u
   persistent_kernel<M, HitKind, CountKind><<<grid, block, 0, s>>>(v, rays, hits, counters, n);
 }
 
+template <Method M, class HitKind, class CountKind>
+static void launch_count_kind(const TraceViews& v, const Ray* rays, Hit* hits, uint32_t n,
+                              RayCounters* counters, cudaStream_t s) {
+  if constexpr (M == Method::GpuStackAila) {
+    launch_persistent<M, HitKind, CountKind>(v, rays, hits, n, counters, s);
+  } else {
+    const uint32_t block = 128, grid = (n + block - 1) / block;
+    trace_kernel<M, HitKind, CountKind><<<grid, block, 0, s>>>(v, rays, hits, counters, n);
+  }
+}
+
 template <Method M, class HitKind>
 static void launch_kind(const TraceViews& v, const Ray* rays, Hit* hits, uint32_t n,
                         RayCounters* counters, cudaStream_t s) {
-  if constexpr (M == Method::GpuStackAila) {
-    if (counters)
-      launch_persistent<M, HitKind, Counting>(v, rays, hits, n, counters, s);
-    else
-      launch_persistent<M, HitKind, Plain>(v, rays, hits, n, counters, s);
-    return;
-  }
-  const uint32_t block = 128, grid = (n + block - 1) / block;
   if (counters)
-    count_kernel<M, HitKind><<<grid, block, 0, s>>>(v, rays, hits, counters, n);
+    launch_count_kind<M, HitKind, Counting>(v, rays, hits, n, counters, s);
   else
-    trace_kernel<M, HitKind><<<grid, block, 0, s>>>(v, rays, hits, n);
+    launch_count_kind<M, HitKind, Plain>(v, rays, hits, n, counters, s);
 }
 
 bool launch_trace(Method m, bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits,
