@@ -340,7 +340,10 @@ json run_scene_builder(SceneInput& in, Builder builder, const std::vector<Method
     for (Method m : methods) {
       json speed = json::object();
       json gpu_json = gpu ? json::object() : json();
-      for (const auto& [kind, rays] : sets) {
+      for (const auto& set : sets) {
+        // Named references, not a structured binding: clang before 16 cannot capture a binding.
+        const std::string& kind = set.first;
+        const std::vector<Ray>& rays = set.second;
         std::vector<Hit> hits(rays.size());
         json k = json::object();
         auto rate = [&](uint32_t t) {
