@@ -64,6 +64,17 @@ target_include_directories(raycode PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOUR
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/cuda)
 target_include_directories(raycode SYSTEM PRIVATE ${RAYCODE_STB_INCLUDE_DIR})
+# The wide methods' per-ISA code (src/trace/wide_kernels.hpp): each unit is built for its ISA and
+# chosen at run time by what the CPU has, whatever -march the rest is built with. Only where the
+# build optimizes: the units rely on inlining (flatten) to emit no shared inline function built
+# for a wider ISA, which an unoptimized build does not do; there they get the flags of the rest
+# (with RAYCODE_NATIVE, what the host has).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(RAYCODE_AVX2_FLAGS -mavx2 -mfma -mbmi -mbmi2)
+  set_source_files_properties(src/trace/wide_avx2.cpp PROPERTIES COMPILE_OPTIONS "${RAYCODE_AVX2_FLAGS}")
+  set_source_files_properties(src/trace/wide_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "${RAYCODE_AVX2_FLAGS};-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq")
+endif()
 target_link_libraries(raycode PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                       PRIVATE assimp::assimp ZLIB::ZLIB)
 # No contraction of a*b - c*d into an FMA, in the library and in every user of its headers: the

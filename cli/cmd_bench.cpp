@@ -35,6 +35,7 @@ struct BenchArgs {
   uint64_t seed = 1;
   bool no_embree = false, octant_dirs = false, warp_model = false;
   std::string warp_tile = "8x4";
+  std::string isa = "auto";
 };
 
 // "WxH" with W·H = 32 lanes, the pixel tile of a primary ray warp.
@@ -71,6 +72,7 @@ int run_bench(const BenchArgs& a) {
     if (runs_on(m, Device::Cpu)) methods.push_back(m);
   }
   const WarpOrder tile = parse_warp_tile(a.warp_tile);
+  const WideIsa isa = parse_cli_wide_isa(a.isa);
   std::vector<RayKind> kinds;
   if (!a.kinds.empty())  // "" with --octant-dirs: the diagonals only
     for (const std::string& k : split_commas(a.kinds)) kinds.push_back(parse_ray_kind(k));
@@ -154,6 +156,7 @@ int run_bench(const BenchArgs& a) {
     };
     for (Method m : methods) {
       RunStats s = accel_run_stats(accel, m, false);
+      if (!s.isa.empty() && isa != WideIsa::Auto) s.isa = std::string(wide_isa_id(isa));
       s.scene = scene.name;
       s.mode = std::string(hit_mode_id(mode));
       s.device = device;
@@ -162,13 +165,13 @@ int run_bench(const BenchArgs& a) {
       std::vector<double> secs;
       std::string rates;
       for (uint32_t t : threads) {
-        const TraceOptions to{.method = m, .mode = mode, .threads = t};
+        const TraceOptions to{.method = m, .mode = mode, .threads = t, .wide_isa = isa};
         secs.push_back(best_seconds(a.repeat, [&] { trace(accel, rays, hits, to); },
                                     fmt::format("{} {} {}T", label, method_id(m), t)));
         rates += fmt::format(" {:>10.3f}", secs.back() > 0 ? rays.size() / secs.back() * 1e-6 : 0.0);
       }
       std::vector<RayCounters> ctr;
-      trace(accel, rays, hits, {.method = m, .mode = mode}, &ctr);
+      trace(accel, rays, hits, {.method = m, .mode = mode, .wide_isa = isa}, &ctr);
       std::vector<uint32_t> oracle;
       if (mode == HitMode::Closest) oracle = oracle_counts(accel, rays, hits);
       s.counters = summarize_counters(ctr, oracle);
@@ -192,6 +195,7 @@ int run_bench(const BenchArgs& a) {
       s.rays = rays.size();
       s.repeats = a.repeat;
       s.build_ms = embree->build_ms();
+      s.bytes = embree->bvh_bytes();  // its nodes and leaf triangles together
       std::vector<double> secs;
       std::string rates;
       for (uint32_t t : threads) {
@@ -200,7 +204,7 @@ int run_bench(const BenchArgs& a) {
         rates += fmt::format(" {:>10.3f}", secs.back() > 0 ? rays.size() / secs.back() * 1e-6 : 0.0);
       }
       fmt::print("{:<8} {:<21} {:>8}{} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}\n", label, kEmbreeId,
-                 rays.size(), rates, "-", "-", "-", "-", "-", "-", "-");
+                 rays.size(), rates, "-", "-", "-", "-", "-", "-", fmt::format("{:.1f}", s.bytes / 1024.0));
       emit(s, secs);
     }
 #endif
@@ -271,6 +275,7 @@ Command add_bench_command(CLI::App& app) {
   sub->add_option("--json", a->json, "Write all results as JSON to this file");
   a->camera.add_to(sub, "Camera of primary and secondary rays,");
   sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
+  add_wide_isa_option(sub, a->isa);
   sub->add_flag("--no-embree", a->no_embree, "Leave out the Embree rows");
   sub->add_flag("--warp-model", a->warp_model,
                 "Also the warp model of every method listed, GPU-only ones too (docs/warp-model.md)");

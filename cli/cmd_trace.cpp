@@ -21,6 +21,7 @@ struct TraceArgs {
   std::string scene = kDefaultScene;
   std::string rays, out, stats;
   std::string builder = "sah", method = "stack-dist", mode = "closest", device = "cpu";
+  std::string isa = "auto";
   std::string threads = "0";  // parse_thread_count: one message for every count out of range
   uint32_t repeat = 3;
   uint64_t seed = 1;
@@ -55,6 +56,7 @@ int run_trace(const TraceArgs& a) {
   const HitMode mode = parse_hit_mode(a.mode);
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const uint32_t threads_opt = parse_thread_count(a.threads, "--threads");
+  const WideIsa isa = parse_cli_wide_isa(a.isa);
   if (std::string why; on_gpu && !gpu_available(&why)) throw Error("--device gpu: " + why);
   // The outputs are checked before any work: distinct paths, folders that can take them.
   std::vector<std::string> outputs;
@@ -84,8 +86,9 @@ int run_trace(const TraceArgs& a) {
   std::vector<PendingFile> pending;
   std::vector<Hit> hits(rays.size());
   for (Method m : methods) {
-    TraceOptions to{.method = m, .mode = mode, .threads = threads_opt, .seed = a.seed};
+    TraceOptions to{.method = m, .mode = mode, .threads = threads_opt, .seed = a.seed, .wide_isa = isa};
     RunStats s = accel_run_stats(accel, m, a.epo);
+    if (!s.isa.empty() && isa != WideIsa::Auto) s.isa = std::string(wide_isa_id(isa));
     s.scene = scene.name;
     s.mode = std::string(hit_mode_id(mode));
     s.device = device;
@@ -148,6 +151,7 @@ Command add_trace_command(CLI::App& app) {
                   "counting kernel; gpu-stack-aila runs on the GPU only)");
   sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
   sub->add_option("--seed", a->seed, "stack-random's per-ray order seed (default 1)");
+  add_wide_isa_option(sub, a->isa);
   sub->add_flag("--count", a->count, "Also run the counting build: per-ray counters and the oracle");
   sub->add_flag("--epo", a->epo, "Compute the tree's EPO for the stats");
   sub->add_option("--out", a->out, "Hits file (.npy)");

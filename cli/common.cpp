@@ -177,4 +177,18 @@ void write_json_file(const std::string& path, const std::string& text) {
   prepare_json_file(path, text).commit();
 }
 
+void add_wide_isa_option(CLI::App* sub, std::string& isa) {
+  sub->add_option("--isa", isa,
+                  "Instruction set of the wide methods: auto (the best this CPU has), scalar, avx2 "
+                  "or avx512 (default auto)");
+}
+
+WideIsa parse_cli_wide_isa(const std::string& text) {
+  const WideIsa isa = parse_wide_isa(text);
+  if (!wide_isa_available(isa))
+    throw Error(fmt::format("--isa {}: this CPU or build lacks it (best here: {})", text,
+                            wide_isa_id(best_wide_isa())));
+  return isa;
+}
+
 }  // namespace raycode::cli

@@ -15,6 +15,7 @@
 #include "raycode/method.hpp"
 #include "raycode/raygen.hpp"
 #include "raycode/scene.hpp"
+#include "raycode/trace.hpp"
 #include "raycode/warp_model.hpp"
 
 namespace raycode::cli {
@@ -52,6 +53,10 @@ struct CameraOptions {
 std::vector<Method> parse_cli_methods(const std::string& list, Device device = Device::Cpu);
 // A thread count (0 = all cores) of at most kMaxThreads; throws Error naming the option.
 uint32_t parse_thread_count(const std::string& text, const std::string& option);
+// --isa of trace and bench: the wide methods' instruction set (WideIsa); an unknown one or one
+// this CPU lacks is an Error before any work.
+void add_wide_isa_option(CLI::App* sub, std::string& isa);
+WideIsa parse_cli_wide_isa(const std::string& text);
 // Comma-separated positive thread counts; "all" = 0 (all cores).
 std::vector<uint32_t> parse_threads_list(const std::string& list);
 std::vector<std::string> split_commas(const std::string& list);

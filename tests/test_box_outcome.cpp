@@ -54,7 +54,7 @@ TEST(BoxOutcome, EachCaseOnTheUnitBox) {
 
 // The box of node k of the layout method M traverses.
 template <Method M>
-const Box3f& layout_box(const Accel& a, uint32_t k) {
+Box3f layout_box(const Accel& a, uint32_t k) {
   constexpr Layout l = layout_of(M);
   if constexpr (l == Layout::Bvh32)
     return a.bvh32.at(k).box;
@@ -66,8 +66,12 @@ const Box3f& layout_box(const Accel& a, uint32_t k) {
     return a.raycode_axis.at(k).box;
   else if constexpr (l == Layout::RaycodeGeo)
     return a.raycode_geo.at(k).box;
-  else
+  else if constexpr (l == Layout::RaycodeSib)
     return a.raycode_sib.at(k).box;
+  else if constexpr (l == Layout::Wide4)
+    return a.wide4.at(k / 8).box(k % 8);  // the wide methods record node × 8 + slot
+  else
+    return a.wide8.at(k / 8).box(k % 8);
 }
 
 struct Tally {

@@ -458,3 +458,34 @@ TEST(Cli, GpuOnlyMethodAndWarpModel) {
     }
   }
 }
+
+// --isa picks the wide methods' instruction set: the stats name it, an unknown one or one this
+// CPU lacks fails in one line before any work.
+TEST(Cli, WideIsaOption) {
+  const fs::path dir = test::temp_dir("cli_wide_isa");
+  expect_clean_failure(run_cli("bench proc:soup --methods wide8-raycode --isa sse9 --width 8 --height 8", dir),
+                       "unknown wide isa 'sse9'", "an unknown isa");
+  for (const char* isa : {"avx2", "avx512"}) {
+    if (wide_isa_available(parse_wide_isa(isa))) continue;
+    expect_clean_failure(
+        run_cli(fmt::format("bench proc:soup --methods wide8-raycode --isa {} --width 8 --height 8", isa), dir),
+        "lacks it", "an isa this CPU lacks");
+  }
+  const RunResult r = run_cli(fmt::format("bench proc:soup --methods stack-dist,wide8-raycode,wide4-stack --isa scalar "
+                                          "--kinds primary --width 16 --height 8 --repeat 1 --threads-list 1 "
+                                          "--no-embree --json {}",
+                                          q(dir / "isa.json")),
+                              dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json b = nlohmann::json::parse(slurp(dir / "isa.json"));
+  ASSERT_EQ(b["results"].size(), 3u);
+  for (const auto& row : b["results"]) {
+    const bool wide = row["method"] != "stack-dist";
+    EXPECT_EQ(row["isa"].is_null(), !wide) << row.dump();
+    if (wide) {
+      EXPECT_EQ(row["isa"], "scalar");
+      EXPECT_GT(row["triangle_bytes"].get<uint64_t>(), 0u);
+      EXPECT_GE(row["collapse_ms"].get<double>(), 0.0);
+    }
+  }
+}

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -22,6 +23,12 @@ void on_error(void* user, RTCError code, const char* str) {
   if (msg->empty()) *msg = fmt::format("embree error {}: {}", int(code), str ? str : "");
 }
 
+// The device's bytes in use, from its memory monitor.
+bool on_memory(void* user, ssize_t bytes, bool /*post*/) {
+  *static_cast<int64_t*>(user) += int64_t(bytes);
+  return true;
+}
+
 }  // namespace
 
 struct EmbreeScene::Impl {
@@ -29,6 +36,8 @@ struct EmbreeScene::Impl {
   RTCScene scene = nullptr;
   std::string error;
   double build_ms = 0;
+  int64_t in_use = 0;      // bytes the device holds now (memory monitor)
+  uint64_t bvh_bytes = 0;  // held after the scene build, less what the geometry held before it
 
   void check(const char* what) {
     if (!error.empty()) throw Error(fmt::format("{}: {}", what, error));
@@ -44,6 +53,7 @@ EmbreeScene::EmbreeScene(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   m.device = rtcNewDevice(nullptr);
   if (!m.device) throw Error(fmt::format("embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(m.device, on_error, &m.error);
+  rtcSetDeviceMemoryMonitorFunction(m.device, on_memory, &m.in_use);
   const auto t0 = std::chrono::steady_clock::now();
   m.scene = rtcNewScene(m.device);
   rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
@@ -72,12 +82,16 @@ EmbreeScene::EmbreeScene(const Scene& scene) : impl_(std::make_unique<Impl>()) {
     rtcAttachGeometryByID(m.scene, geom, 0);
     rtcReleaseGeometry(geom);
   }
+  const int64_t before = m.in_use;
   rtcCommitScene(m.scene);
+  m.bvh_bytes = uint64_t(std::max<int64_t>(0, m.in_use - before));
   m.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   m.check("embree: scene build");
 }
 
 EmbreeScene::~EmbreeScene() = default;
+
+uint64_t EmbreeScene::bvh_bytes() const { return impl_->bvh_bytes; }
 
 double EmbreeScene::build_ms() const { return impl_->build_ms; }
 

@@ -16,6 +16,10 @@ class EmbreeScene {
   EmbreeScene& operator=(const EmbreeScene&) = delete;
 
   double build_ms() const;
+  // Bytes Embree holds for the acceleration structure (its BVH and leaf triangles): what its
+  // device allocated during the scene build and still holds after it (a memory monitor), the
+  // geometry's own vertex and index buffers not counted.
+  uint64_t bvh_bytes() const;
   // rtcIntersect1 (closest) or rtcOccluded1 (any: t and prim left as a miss unless occluded;
   // an occluded ray gets t = tmin, prim = 0).
   // threads: 0 = all cores; tbb::parallel_for over rays, one call per ray.

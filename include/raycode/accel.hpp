@@ -17,6 +17,7 @@
 #include "raycode/layout/raycode_node.hpp"
 #include "raycode/layout/raycode_sib_node.hpp"
 #include "raycode/layout/skip_node.hpp"
+#include "raycode/layout/wide_node.hpp"
 #include "raycode/method.hpp"
 #include "raycode/scene.hpp"
 
@@ -50,6 +51,11 @@ struct Accel {
   std::string raycode_sib_unavailable;                // then why (check_method reports it)
   NodeArray<AilaNode> aila;                           // gpu-stack-aila; empty past its limits:
   std::string aila_unavailable;                       // then why
+  NodeArray<WideNode4> wide4;                         // wide4-*
+  NodeArray<WideNode8> wide8;                         // wide8-*
+  NodeArray<WideTriangles4> wide_blocks;              // the leaves of both; empty past their
+  std::string wide_unavailable;                       // limits: then why
+  double wide_ms = 0;  // making the leaf blocks and the wide layouts asked for (the collapse)
 
   Bvh32View bvh32_view() const { return {bvh32.data(), static_cast<uint32_t>(bvh32.size())}; }
   static SkipView view(const NodeArray<SkipNode>& v) {
@@ -68,11 +74,15 @@ struct Accel {
   // triangles; node_bytes(layout_of(m)) each). Throws Error for an unknown method.
   uint64_t layout_nodes(Method m) const;
   uint64_t layout_bytes(Method m) const;
+  // Bytes of the triangle data method m reads: the load-order triangles for brute, the leaf blocks
+  // for the wide methods, the per-reference triangles and prim ids for the others.
+  uint64_t triangle_bytes(Method m) const;
 };
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options = {});
 
-// Bytes of one node of layout l: 64 for Aila64, 32 for the others (0 for Layout::None).
+// Bytes of one node of layout l: 64 for Aila64, 128 for Wide4, 256 for Wide8, 32 for the others
+// (0 for Layout::None).
 uint32_t node_bytes(Layout l);
 
 // What trace() and gpu_trace() check before anything else, so that both devices fail alike
@@ -86,7 +96,8 @@ uint32_t node_bytes(Layout l);
 // raycode-sib on an accel whose tree is past that layout's limits names the limit
 // (raycode_sib_unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
 // limit of 8388608 (23-bit first reference)".
-// The same holds for gpu-stack-aila past its limits (aila_unavailable).
+// The same holds for gpu-stack-aila past its limits (aila_unavailable) and the wide methods past
+// theirs (wide_unavailable).
 void check_method(const Accel& accel, Method m, Device device = Device::Cpu);
 
 // Convert a build tree to the 32-byte standard layout (children adjacent: the converter

@@ -19,9 +19,10 @@ Method parse_method(std::string_view id);
 // The family a method belongs to, for grouping in reports: "stack" (stack-dist, stack-axis),
 // "naive" (stack-naive, stack-random: no order at all), "skip" (skip-fixed, skip-random),
 // "raycode" (raycode-axis, raycode-geo, raycode-sib), "trail" (raycode-trail, dist-trail,
-// dist-trail-short), "automaton" (hapala), "reference" (brute).
+// dist-trail-short), "automaton" (hapala), "wide" (wide4-*, wide8-*), "reference" (brute).
 std::string_view method_family(Method m);
-// "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo", "raycode-sib", "aila64"; "none" for brute's.
+// "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo", "raycode-sib", "aila64",
+// "wide4", "wide8"; "none" for brute's.
 std::string_view layout_id(Layout l);
 // Throws Error "method 'gpu-stack-aila' runs on the GPU only (--device gpu)" unless m runs on d.
 void check_runs_on(Method m, Device d);

@@ -42,14 +42,18 @@ struct RunStats {
   uint32_t repeats = 0;
   double build_ms = 0;
   uint64_t nodes = 0, bytes = 0, refs = 0;  // nodes and bytes of the method's layout
+  uint64_t triangle_bytes = 0;  // bytes of the triangle data it reads (Accel::triangle_bytes)
+  std::string isa;              // the wide methods' instruction set (WideIsa); empty for others
+  std::optional<double> collapse_ms;  // the wide methods: Accel::wide_ms
   double sah_cost = 0;
   std::optional<double> epo;
   std::optional<CounterSummary> counters;
   double rays_per_s() const { return seconds > 0 ? double(rays) / seconds : 0.0; }
 };
 
-// Fills scene-independent and accel fields: triangles, builder, method, nodes, bytes, refs,
-// sah_cost, epo (when with_epo), build_ms.
+// Fills scene-independent and accel fields: triangles, builder, method, nodes, bytes,
+// triangle_bytes, refs, sah_cost, epo (when with_epo), build_ms; for a wide method isa, the
+// instruction set Auto resolves to (set it again when another is asked for).
 RunStats accel_run_stats(const Accel& accel, Method method, bool with_epo);
 
 nlohmann::json to_json(const CounterSummary& s);

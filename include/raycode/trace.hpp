@@ -2,6 +2,7 @@
 // Batch tracing over ray arrays on the CPU: one thread, or all cores with oneTBB. Host only.
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "raycode/accel.hpp"
@@ -12,6 +13,19 @@
 
 namespace raycode {
 
+// The instruction set of the CPU tracer's wide methods (wide4-*, wide8-*): the AVX2 or AVX-512
+// code, or the portable scalar code the GPU also runs; Auto takes the best this CPU and build
+// have (docs/wide.md). Every choice gives the same hits and counters; the other methods ignore
+// it.
+enum class WideIsa : uint32_t { Auto, Scalar, Avx2, Avx512 };
+std::string_view wide_isa_id(WideIsa isa);  // "auto", "scalar", "avx2", "avx512"
+// Throws Error naming the valid ids when the id is unknown.
+WideIsa parse_wide_isa(std::string_view id);
+// Whether this build and CPU can run isa (Auto and Scalar always can).
+bool wide_isa_available(WideIsa isa);
+// What Auto resolves to here: Avx512, else Avx2, else Scalar.
+WideIsa best_wide_isa();
+
 struct TraceOptions {
   Method method = Method::StackDist;
   HitMode mode = HitMode::Closest;
@@ -21,6 +35,8 @@ struct TraceOptions {
   // a set traced in pieces (the Python module's interruptible chunks) traces as the whole does
   // (the CPU tracer; gpu_trace traces whole sets).
   uint64_t first_index = 0;
+  // The wide methods' instruction set; one this CPU or build lacks is an Error.
+  WideIsa wide_isa = WideIsa::Auto;
 };
 
 // The largest explicit thread count: oneTBB's task arena crashes with more slots than this.
@@ -62,6 +78,9 @@ TraceViews make_trace_views(const Accel& a, uint64_t seed = 1, Place&& place = {
   v.raycode_geo = {place(a.raycode_geo), count(a.raycode_geo)};
   v.raycode_sib = {place(a.raycode_sib), count(a.raycode_sib)};
   v.aila = {place(a.aila), count(a.aila)};
+  const WideTriangles4* blocks = place(a.wide_blocks);  // one copy for both wide layouts
+  v.wide4 = {place(a.wide4), count(a.wide4), blocks, count(a.wide_blocks)};
+  v.wide8 = {place(a.wide8), count(a.wide8), blocks, count(a.wide_blocks)};
   v.ref_tris = place(a.ref_tris);
   v.ref_prims = place(a.ref_prims);
   v.ref_count = count(a.ref_tris);

@@ -41,20 +41,25 @@ struct WarpModelStats {
   WarpTally tally;
   uint32_t node_bytes = 0;          // of the method's layout (node address = base + index × this)
   uint32_t stack_entry_bytes = 0;   // 0: stackless
+  uint32_t stack_entries = 0;       // the entries the kernel reserves (stack_capacity)
   double simd_efficiency() const;   // lane_steps / (32 × warp_steps); 1 when no steps
   double sectors_per_step() const;  // sectors / warp_steps
   double sectors_per_lane_step() const;  // sectors / lane_steps: 1/32 when every lane shares one
   double pushes_per_ray() const, pops_per_ray() const, mean_peak_depth() const;
   // Local memory of a thread's stack: the deepest stack reached × entry bytes, and what the
-  // kernel reserves (kMaxDepth entries).
+  // kernel reserves (stack_entries).
   uint64_t stack_bytes_used() const { return uint64_t(tally.peak_depth_max) * stack_entry_bytes; }
   uint64_t stack_bytes_reserved() const;
 };
 
 // The stack entry of a method's traversal in bytes (stack-dist: node and entry distance, 8;
-// stack-axis/naive/random and gpu-stack-aila: a node index or child word, 4); 0 for the
+// stack-axis/naive/random and gpu-stack-aila: a node index or child word, 4; wide4-stack and
+// wide8-stack: child word and entry distance, 8); 0 for the
 // stackless methods (dist-trail-short's six slots count as registers) and brute.
 uint32_t stack_entry_bytes(Method m);
+// The entries a method's stack holds: kMaxDepth, or kMaxDepth × (N − 1) for wideN-stack; 0 for
+// the stackless methods.
+uint32_t stack_capacity(Method m);
 
 // One warp's replay. lanes[l] is lane l's sequence of node reads as Counters<Recording> keeps
 // it (an entry with kFetchSameStep set joins the step before it); at most 32 lanes; node_bytes

@@ -10,6 +10,7 @@
 #include "raycode/layout/raycode_layout.hpp"
 #include "raycode/layout/raycode_sib_layout.hpp"
 #include "raycode/layout/skip_layout.hpp"
+#include "raycode/layout/wide_layout.hpp"
 
 namespace raycode {
 
@@ -82,6 +83,24 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
     a.aila = make_aila_layout(a.tree, nullptr, &a.aila_unavailable);
     validate(a.aila, refs);
   }
+  const bool wide4 = needs(methods, Layout::Wide4), wide8 = needs(methods, Layout::Wide8);
+  if (wide4 || wide8) {
+    // Past the blocks' limits the wide methods are left out, not the whole accel.
+    const auto w0 = std::chrono::steady_clock::now();
+    WideLeaves leaves = make_wide_leaves(a.tree, a.ref_tris, a.ref_prims, &a.wide_unavailable);
+    if (a.wide_unavailable.empty()) {
+      if (wide4) {
+        a.wide4 = make_wide_layout<4>(a.tree, leaves);
+        validate(a.wide4, leaves.blocks, refs);
+      }
+      if (wide8) {
+        a.wide8 = make_wide_layout<8>(a.tree, leaves);
+        validate(a.wide8, leaves.blocks, refs);
+      }
+      a.wide_blocks = std::move(leaves.blocks);
+    }
+    a.wide_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
+  }
   return a;
 }
 
@@ -98,6 +117,8 @@ uint64_t layout_size(const Accel& a, Layout l) {
     case Layout::RaycodeGeo: return a.raycode_geo.size();
     case Layout::RaycodeSib: return a.raycode_sib.size();
     case Layout::Aila64: return a.aila.size();
+    case Layout::Wide4: return a.wide4.size();
+    case Layout::Wide8: return a.wide8.size();
   }
   return 0;
 }
@@ -113,11 +134,20 @@ uint32_t node_bytes(Layout l) {
   switch (l) {
     case Layout::None: return 0;
     case Layout::Aila64: return sizeof(AilaNode);
+    case Layout::Wide4: return sizeof(WideNode4);
+    case Layout::Wide8: return sizeof(WideNode8);
     default: return 32;
   }
 }
 
 uint64_t Accel::layout_bytes(Method m) const { return layout_nodes(m) * node_bytes(layout_of(m)); }
+
+uint64_t Accel::triangle_bytes(Method m) const {
+  if (!is_known(m)) throw_unknown_method(m);
+  if (m == Method::Brute) return triangles.size() * sizeof(Triangle);
+  if (wide_width(m) != 0) return wide_blocks.size() * sizeof(WideTriangles4);
+  return ref_tris.size() * sizeof(Triangle) + ref_prims.size() * sizeof(uint32_t);
+}
 
 void check_method(const Accel& accel, Method m, Device device) {
   if (!is_known(m)) throw_unknown_method(m);
@@ -127,6 +157,9 @@ void check_method(const Accel& accel, Method m, Device device) {
       !accel.aila_unavailable.empty())
     throw Error(
         fmt::format("method '{}' is unavailable: {}", method_id(m), accel.aila_unavailable));
+  if (wide_width(m) != 0 && !accel.tree.empty() && !accel.wide_unavailable.empty())
+    throw Error(
+        fmt::format("method '{}' is unavailable: {}", method_id(m), accel.wide_unavailable));
   if (l == Layout::RaycodeSib && !accel.tree.empty() && accel.raycode_sib.empty() &&
       !accel.raycode_sib_unavailable.empty())
     throw Error(fmt::format("method '{}' is unavailable: {}", method_id(m),

@@ -1,5 +1,7 @@
 #include "raycode/stats.hpp"
 
+#include "raycode/trace.hpp"
+
 #include <tbb/info.h>
 
 #include <algorithm>
@@ -67,6 +69,11 @@ RunStats accel_run_stats(const Accel& a, Method m, bool with_epo) {
   s.build_ms = a.stats.build_ms;
   s.nodes = a.layout_nodes(m);
   s.bytes = a.layout_bytes(m);
+  s.triangle_bytes = a.triangle_bytes(m);
+  if (wide_width(m) != 0) {
+    s.isa = std::string(wide_isa_id(best_wide_isa()));
+    s.collapse_ms = a.wide_ms;
+  }
   s.refs = a.stats.refs;
   s.sah_cost = a.stats.sah_cost;
   if (with_epo) s.epo = a.stats.epo;
@@ -102,9 +109,11 @@ nlohmann::json to_json(const RunStats& s) {
       {"threads", s.threads},     {"rays", s.rays},           {"seconds", s.seconds},
       {"repeats", s.repeats},     {"rays_per_s", s.rays_per_s()},
       {"build_ms", s.build_ms},   {"nodes", s.nodes},         {"bytes", s.bytes},
-      {"sah_cost", s.sah_cost},   {"refs", s.refs},
+      {"sah_cost", s.sah_cost},   {"refs", s.refs},           {"triangle_bytes", s.triangle_bytes},
+      {"isa", s.isa.empty() ? nlohmann::json() : nlohmann::json(s.isa)},
   };
   if (s.epo) j["epo"] = *s.epo;
+  if (s.collapse_ms) j["collapse_ms"] = *s.collapse_ms;
   if (s.counters) j["counters"] = to_json(*s.counters);
   return j;
 }

@@ -47,6 +47,10 @@ std::string_view method_family(Method m) {
     case Method::DistTrail:
     case Method::DistTrailShort: return "trail";
     case Method::Hapala: return "automaton";
+    case Method::Wide4Stack:
+    case Method::Wide8Stack:
+    case Method::Wide4Raycode:
+    case Method::Wide8Raycode: return "wide";
   }
   throw_unknown_method(m);
 }
@@ -71,6 +75,8 @@ std::string_view layout_id(Layout l) {
     case Layout::RaycodeGeo: return "raycode-geo";
     case Layout::RaycodeSib: return "raycode-sib";
     case Layout::Aila64: return "aila64";
+    case Layout::Wide4: return "wide4";
+    case Layout::Wide8: return "wide8";
   }
   return "?";
 }

@@ -46,7 +46,7 @@ double WarpModelStats::mean_peak_depth() const {
   return tally.rays ? double(tally.peak_depth_sum) / tally.rays : 0.0;
 }
 uint64_t WarpModelStats::stack_bytes_reserved() const {
-  return uint64_t(kMaxDepth) * stack_entry_bytes;
+  return uint64_t(stack_entries) * stack_entry_bytes;
 }
 
 uint32_t stack_entry_bytes(Method m) {
@@ -59,9 +59,18 @@ uint32_t stack_entry_bytes(Method m) {
       return 4;  // uint32 node (traverse/stack_own_box.hpp)
     case Method::GpuStackAila:
       return 4;  // int32 child word (traverse/stack_aila.hpp)
+    case Method::Wide4Stack:
+    case Method::Wide8Stack:
+      return 8;  // {uint32 child word, float tnear} (traverse/wide_stack.hpp)
     default:
       return 0;
   }
+}
+
+uint32_t stack_capacity(Method m) {
+  if (stack_entry_bytes(m) == 0) return 0;
+  const uint32_t n = wide_width(m);
+  return n == 0 ? kMaxDepth : kMaxDepth * (n - 1);
 }
 
 WarpTally replay_warp(std::span<const std::vector<uint32_t>> lanes, uint32_t node_bytes) {
@@ -186,6 +195,7 @@ WarpModelStats warp_model(const Accel& accel, Method m, std::span<const Ray> ray
   WarpModelStats s;
   s.node_bytes = node_bytes(layout_of(m));
   s.stack_entry_bytes = stack_entry_bytes(m);
+  s.stack_entries = stack_capacity(m);
   if (s.node_bytes == 0) s.node_bytes = sizeof(Triangle);  // brute: no nodes, never read
   const TraceViews v = make_trace_views(accel);
   dispatch_method(m, [&](auto tag) {

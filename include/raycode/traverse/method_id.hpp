@@ -27,7 +27,11 @@ namespace raycode {
   X(RaycodeTrail, "raycode-trail", RaycodeGeo, Both) /* geo order, 64-bit trail + parents */     \
   X(DistTrail, "dist-trail", RaycodeGeo, Both) /* stack-dist's order, pending/stale bits */      \
   X(DistTrailShort, "dist-trail-short", RaycodeGeo, Both) /* dist-trail, 6-entry short stack */  \
-  X(GpuStackAila, "gpu-stack-aila", Aila64, GpuOnly) /* Aila-Laine while-while, 64-byte node */
+  X(GpuStackAila, "gpu-stack-aila", Aila64, GpuOnly) /* Aila-Laine while-while, 64-byte node */ \
+  X(Wide4Stack, "wide4-stack", Wide4, Both)     /* 4-wide node, stack, nearest child first */    \
+  X(Wide8Stack, "wide8-stack", Wide8, Both)     /* 8-wide node, stack, nearest child first */    \
+  X(Wide4Raycode, "wide4-raycode", Wide4, Both) /* 4-wide, octant order, parent link, no stack */ \
+  X(Wide8Raycode, "wide8-raycode", Wide8, Both) /* 8-wide, octant order, parent link, no stack */
 
 enum class Method {
 #define RAYCODE_METHOD_ENUM(name, id, layout, runs) name,
@@ -44,6 +48,8 @@ enum class Layout : uint32_t {
   None, Bvh32, SkipFixed, SkipRandom, RaycodeAxis, RaycodeGeo,
   RaycodeSib,  // raycode-sib: RayCodeSibNode (layout/raycode_sib_node.hpp)
   Aila64,      // gpu-stack-aila: AilaNode, both child boxes in 64 bytes (layout/aila_node.hpp)
+  Wide4,       // wide4-*: WideNode<4>, 128 bytes, and the leaf blocks (layout/wide_node.hpp)
+  Wide8,       // wide8-*: WideNode<8>, 256 bytes, and the same leaf blocks
 };
 
 // Where a method can run (the Runs column), and the devices a tracer asks about.
@@ -73,6 +79,11 @@ RAYCODE_HD constexpr Runs runs_of(Method m) {
 #undef RAYCODE_METHOD_RUNS
   }
   return Runs::Both;
+}
+
+// The methods of the wide layouts, and their width (0 for the binary ones).
+RAYCODE_HD constexpr uint32_t wide_width(Method m) {
+  return layout_of(m) == Layout::Wide4 ? 4u : layout_of(m) == Layout::Wide8 ? 8u : 0u;
 }
 
 // Whether method m runs on device d.

@@ -66,4 +66,10 @@ inline constexpr bool is_any_hit = false;
 template <>
 inline constexpr bool is_any_hit<AnyHit> = true;
 
+// The timed path, whose counters compile to nothing (skip work that only feeds them).
+template <class CountKind>
+inline constexpr bool is_plain = false;
+template <>
+inline constexpr bool is_plain<Plain> = true;
+
 }  // namespace raycode

@@ -25,6 +25,10 @@
 #include "raycode/traverse/stack_dist.hpp"
 #include "raycode/traverse/stack_naive.hpp"
 #include "raycode/traverse/tags.hpp"
+#include "raycode/traverse/wide_leaf.hpp"
+#include "raycode/traverse/wide_ops.hpp"
+#include "raycode/traverse/wide_raycode.hpp"
+#include "raycode/traverse/wide_stack.hpp"
 
 namespace raycode {
 
@@ -35,6 +39,8 @@ struct TraceViews {
   RayCodeView raycode_axis, raycode_geo;
   RayCodeSibView raycode_sib;
   AilaView aila;  // gpu-stack-aila
+  WideView<4> wide4;  // wide4-*
+  WideView<8> wide8;  // wide8-* (the same leaf blocks)
   const Triangle* ref_tris = nullptr;   // per reference
   const uint32_t* ref_prims = nullptr;  // per reference
   uint32_t ref_count = 0;               // entries of ref_tris and ref_prims
@@ -43,12 +49,37 @@ struct TraceViews {
   uint64_t seed = 1;                    // stack-random
 };
 
-template <Method M, class HitKind, class CountKind>
+template <uint32_t N>
+RAYCODE_HD inline const WideView<N>& wide_view(const TraceViews& v) {
+  if constexpr (N == 4) {
+    return v.wide4;
+  } else {
+    return v.wide8;
+  }
+}
+
+// Ops: the SIMD operations of the wide methods (traverse/wide_ops.hpp); the scalar ones unless
+// the CPU tracer's per-ISA code passes its own (src/trace/wide_kernels.hpp).
+template <Method M, class HitKind, class CountKind, class Ops = ScalarWideOps>
 RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t ray_index, Hit& hit,
                                  Counters<CountKind>& ctr) {
   hit = Hit{};
   if (ray_problem(ray)) return;  // an unusable ray is a miss (geom/ray.hpp)
   float tmax = ray.tmax;
+  if constexpr (wide_width(M) != 0) {
+    constexpr uint32_t N = wide_width(M);
+    const WideView<N>& wv = wide_view<N>(v);
+    const WatertightRay wr = make_watertight_ray(ray);
+    WideTriangleLeaf<HitKind, CountKind, typename Ops::Triangles> leaf{
+        wv.blocks, wv.block_count, typename Ops::Triangles(wr), wr, ray.tmin, &hit, &ctr};
+    const BoxRay br = make_box_ray(ray);
+    const typename Ops::template Boxes<N> boxes(br);
+    if constexpr (M == Method::Wide4Stack || M == Method::Wide8Stack)
+      traverse_wide_stack<N, HitKind>(wv, boxes, br, ray.tmin, tmax, leaf, ctr);
+    else
+      traverse_wide_raycode<N, HitKind>(wv, boxes, br, ray.tmin, tmax, leaf, ctr);
+    return;
+  }
   const bool by_ref = M != Method::Brute;
   TriangleLeaf<HitKind, CountKind> leaf{by_ref ? v.ref_tris : v.tris, by_ref ? v.ref_prims : nullptr,
                                         by_ref ? v.ref_count : v.triangle_count,
@@ -85,6 +116,8 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     traverse_hapala<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::GpuStackAila) {
     traverse_stack_aila<HitKind>(v.aila, br, ray.tmin, tmax, leaf, ctr);
+  } else if constexpr (wide_width(M) != 0) {
+    // traced above
   } else {
     static_assert(sizeof(MethodTag<M>) == 0, "a row of RAYCODE_METHODS has no traversal here");
   }

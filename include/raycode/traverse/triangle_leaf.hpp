@@ -9,6 +9,16 @@
 
 namespace raycode {
 
+// Keeps a triangle test's hit of prim, when it is one: tmax shrinks to its t and *hit holds it.
+// Returns whether it was a hit.
+RAYCODE_HD RAYCODE_FORCEINLINE bool take_hit(const TriangleHit& h, uint32_t prim, float& tmax,
+                                             Hit* hit) {
+  if (!h.hit) return false;
+  tmax = h.t;
+  *hit = {h.t, prim, h.u, h.v};
+  return true;
+}
+
 template <class HitKind, class CountKind>
 struct TriangleLeaf {
   const Triangle* tris;   // triangle of each reference
@@ -26,10 +36,8 @@ struct TriangleLeaf {
     bool found = false;
     for (uint32_t i = first; i < first + count; ++i) {
       ctr->tri_test();
-      const TriangleHit h = intersect_triangle(tris[i], ray, tmin, tmax);
-      if (!h.hit) continue;
-      tmax = h.t;
-      *hit = {h.t, prims ? prims[i] : i, h.u, h.v};
+      if (!take_hit(intersect_triangle(tris[i], ray, tmin, tmax), prims ? prims[i] : i, tmax, hit))
+        continue;
       found = true;
       if (is_any_hit<HitKind>) return true;
     }

@@ -1,0 +1,54 @@
+#pragma once
+// The wide layouts (layout/wide_node.hpp) collapsed from a build tree, their leaf blocks, and
+// their checks. Host only.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "raycode/core/node_array.hpp"
+#include "raycode/geom/triangle.hpp"
+#include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/wide_node.hpp"
+
+namespace raycode {
+
+// The leaves of both wide layouts. A build-tree node is a wide leaf when it is a leaf or its
+// subtree holds at most 4 references (one block: testing four triangles costs one SIMD test, as
+// one does), and its parent is not; its references are those of the subtree's leaves in
+// depth-first order, each prim once. Each wide leaf, in depth-first order (child 0's subtree
+// first), becomes ceil(refs / 4) blocks; the tail lanes of its last block are unused
+// (kWideNoPrim, NaN vertices). ref_tris and ref_prims are the triangle and prim id of each
+// reference (Accel::ref_tris, ref_prims).
+struct WideLeaves {
+  NodeArray<WideTriangles4> blocks;
+  std::vector<uint32_t> first_block;  // per tree node: its first block when a wide leaf
+  std::vector<uint32_t> block_count;  // per tree node: its blocks when a wide leaf, else 0
+};
+// Past a limit (blocks beyond kWideMaxBlocks, a leaf of more than 4 * kWideMaxLeafBlocks
+// references): when `unavailable` is null, Error "wide layouts: <problem>"; otherwise no blocks
+// and *unavailable = the problem.
+WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> ref_tris,
+                            std::span<const uint32_t> ref_prims,
+                            std::string* unavailable = nullptr);
+
+// The wide layout of N = 4 or 8 children, collapsed top-down from the tree greedily by surface
+// area (as Embree's and tinybvh's wide builders): a node starts with the two children of its
+// binary node and, while it has fewer than N, the inner one of largest surface area is replaced
+// by its two children; wide leaves (make_wide_leaves) are never opened. Nodes are numbered
+// depth-first from the root at 0. The order of octant c is the order in which raycode-geo
+// (raycode_geo_mask) visits the children in the collapsed binary subtree for rays of that
+// octant. A malformed tree is an Error.
+template <uint32_t N>
+NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves& leaves);
+
+// Structural check: each node reached once from the root, depth <= kMaxDepth, 1..N children in
+// the first slots and empty slots with the empty box, each child box inside the node's box in its
+// parent, parent links and slots right, each octant order a permutation with empty slots last,
+// leaf runs inside the blocks and disjoint, covering every block, used lanes first in each block
+// and at most ref_count of them in all. Throws Error.
+template <uint32_t N>
+void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles4> blocks,
+              uint32_t ref_count);
+
+}  // namespace raycode

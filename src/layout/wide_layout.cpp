@@ -1,0 +1,344 @@
+#include "raycode/layout/wide_layout.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "layout/checked_walk.hpp"
+#include "layout/sibling_pairs.hpp"
+#include "raycode/core/error.hpp"
+#include "raycode/layout/limits.hpp"
+#include "raycode/layout/raycode_layout.hpp"
+
+namespace raycode {
+namespace {
+
+constexpr uint32_t kLanes = 4;
+
+// The references in the subtree of each tree node (a tree of at most 2^32 - 1 references).
+std::vector<uint64_t> subtree_refs(const BinaryTree& tree) {
+  std::vector<uint64_t> refs(tree.nodes.size(), 0);
+  // Parents come before their children in a pre-order; summing in reverse pre-order is bottom-up.
+  std::vector<uint32_t> order, todo{0};
+  while (!todo.empty()) {
+    const uint32_t k = todo.back();
+    todo.pop_back();
+    const BinaryNode& n = tree_node_at(tree, k, "wide layouts");
+    if (order.size() >= tree.nodes.size()) throw Error("wide layouts: build tree is not a tree");
+    order.push_back(k);
+    if (!n.is_leaf()) {
+      todo.push_back(n.child[1]);
+      todo.push_back(n.child[0]);
+    }
+  }
+  for (size_t i = order.size(); i-- > 0;) {
+    const BinaryNode& n = tree.nodes[order[i]];
+    refs[order[i]] = n.is_leaf() ? n.ref_count : refs[n.child[0]] + refs[n.child[1]];
+  }
+  return refs;
+}
+
+// The tree nodes under k (k included) depth-first, child 0's subtree first; fn(index, node).
+template <class Fn>
+void for_each_below(const BinaryTree& tree, uint32_t k, Fn&& fn) {
+  std::vector<uint32_t> todo{k};
+  while (!todo.empty()) {
+    const uint32_t j = todo.back();
+    todo.pop_back();
+    const BinaryNode& n = tree.nodes[j];
+    fn(j, n);
+    if (!n.is_leaf()) {
+      todo.push_back(n.child[1]);
+      todo.push_back(n.child[0]);
+    }
+  }
+}
+
+void set_slot(float (&bounds)[6][8], uint32_t slot, const Box3f& b) {
+  bounds[0][slot] = b.lo.x;
+  bounds[1][slot] = b.hi.x;
+  bounds[2][slot] = b.lo.y;
+  bounds[3][slot] = b.hi.y;
+  bounds[4][slot] = b.lo.z;
+  bounds[5][slot] = b.hi.z;
+}
+
+// One wide node's children: the cut of the binary subtree under `root`.
+struct Collapse {
+  std::vector<uint32_t> cut;     // binary nodes that are the wide node's children, in slot order
+  std::vector<uint32_t> opened;  // binary inner nodes inside the wide node (root first)
+};
+
+Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t root, uint32_t width) {
+  Collapse c;
+  const BinaryNode& r = tree.nodes[root];
+  if (leaves.block_count[root] != 0) {
+    c.cut = {root};
+    return c;
+  }
+  c.opened = {root};
+  c.cut = {r.child[0], r.child[1]};
+  while (c.cut.size() < width) {
+    // The inner child of largest surface area (ties: the first) is opened.
+    int best = -1;
+    float best_area = -1.f;
+    for (size_t i = 0; i < c.cut.size(); ++i) {
+      const BinaryNode& n = tree_node_at(tree, c.cut[i], "wide layouts");
+      if (leaves.block_count[c.cut[i]] != 0) continue;
+      const float a = n.box.area();
+      if (a > best_area) {
+        best_area = a;
+        best = int(i);
+      }
+    }
+    if (best < 0) break;
+    const uint32_t k = c.cut[size_t(best)];
+    const BinaryNode& n = tree.nodes[k];
+    c.opened.push_back(k);
+    c.cut[size_t(best)] = n.child[0];
+    c.cut.insert(c.cut.begin() + best + 1, n.child[1]);
+  }
+  return c;
+}
+
+// Appends to `order` the slots of the cut under binary node k in raycode-geo's order for octant c.
+void geo_order(const BinaryTree& tree, const Collapse& c, uint32_t k, uint32_t octant,
+               std::vector<uint32_t>& order) {
+  for (uint32_t s = 0; s < c.cut.size(); ++s)
+    if (c.cut[s] == k) {
+      order.push_back(s);
+      return;
+    }
+  const BinaryNode& n = tree.nodes[k];
+  const bool second_first =
+      (raycode_geo_mask(tree.nodes[n.child[0]].box, tree.nodes[n.child[1]].box) >> octant) & 1u;
+  geo_order(tree, c, n.child[second_first ? 1 : 0], octant, order);
+  geo_order(tree, c, n.child[second_first ? 0 : 1], octant, order);
+}
+
+template <uint32_t N>
+void set_order(WideNode<N>& node, uint32_t octant, const std::vector<uint32_t>& slots) {
+  constexpr uint32_t bits = kWideSlotBits<N>;
+  for (uint32_t p = 0; p < N; ++p) {
+    const uint32_t bit = (octant * N + p) * bits;
+    for (uint32_t b = 0; b < bits; ++b)
+      if ((slots[p] >> b) & 1u) node.order[(bit + b) / 8] |= uint8_t(1u << ((bit + b) % 8));
+  }
+}
+
+}  // namespace
+
+WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> ref_tris,
+                            std::span<const uint32_t> ref_prims, std::string* unavailable) {
+  if (unavailable) unavailable->clear();
+  WideLeaves out;
+  out.first_block.assign(tree.nodes.size(), 0);
+  out.block_count.assign(tree.nodes.size(), 0);
+  if (tree.empty()) return out;
+  if (ref_tris.size() != tree.refs.size() || ref_prims.size() != tree.refs.size())
+    throw Error("wide layouts: one triangle and prim per reference expected");
+  const std::vector<uint64_t> refs = subtree_refs(tree);
+  // The wide leaves, top-most first in depth-first order, with their reference lists.
+  std::vector<uint32_t> wide_leaves, todo{0};
+  while (!todo.empty()) {
+    const uint32_t k = todo.back();
+    todo.pop_back();
+    const BinaryNode& n = tree.nodes[k];
+    if (n.is_leaf() || refs[k] <= kLanes) {
+      wide_leaves.push_back(k);
+    } else {
+      todo.push_back(n.child[1]);
+      todo.push_back(n.child[0]);
+    }
+  }
+  std::string why;
+  uint64_t blocks = 0;
+  for (uint32_t k : wide_leaves) {
+    const uint64_t b = (refs[k] + kLanes - 1) / kLanes;
+    if (b > kWideMaxLeafBlocks && why.empty())
+      why = fmt::format("a leaf of {} references exceeds its limit of {} (5-bit block count)",
+                        refs[k], kWideMaxLeafBlocks * kLanes);
+    blocks += b;
+  }
+  if (why.empty() && blocks > kWideMaxBlocks)
+    why = fmt::format("{} blocks of 4 triangles exceed its limit of {} (26-bit first block)",
+                      blocks, kWideMaxBlocks);
+  if (!why.empty()) {
+    if (!unavailable) throw Error("wide layouts: " + why);
+    *unavailable = why;
+    return out;
+  }
+  out.blocks.reserve(blocks);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const Triangle unused{Vec3f(nan), Vec3f(nan), Vec3f(nan)};
+  std::vector<uint32_t> leaf_refs;
+  for (uint32_t k : wide_leaves) {
+    // The subtree's references in order, each prim once (a spatial split may reference one
+    // triangle from two of its leaves).
+    leaf_refs.clear();
+    for_each_below(tree, k, [&](uint32_t, const BinaryNode& n) {
+      if (!n.is_leaf()) return;
+      if (uint64_t(n.first_ref) + n.ref_count > tree.refs.size())
+        throw Error("wide layouts: leaf references out of range");
+      for (uint32_t r = n.first_ref; r < n.first_ref + n.ref_count; ++r) {
+        bool seen = false;
+        if (refs[k] <= kLanes)
+          for (uint32_t q : leaf_refs) seen = seen || ref_prims[q] == ref_prims[r];
+        if (!seen) leaf_refs.push_back(r);
+      }
+    });
+    out.first_block[k] = uint32_t(out.blocks.size());
+    out.block_count[k] = uint32_t((leaf_refs.size() + kLanes - 1) / kLanes);
+    for (size_t i = 0; i < leaf_refs.size(); i += kLanes) {
+      WideTriangles4 b;
+      for (uint32_t lane = 0; lane < kLanes; ++lane) {
+        const bool used = i + lane < leaf_refs.size();
+        const Triangle& t = used ? ref_tris[leaf_refs[i + lane]] : unused;
+        const Vec3f v[3] = {t.v0, t.v1, t.v2};
+        for (uint32_t vi = 0; vi < 3; ++vi)
+          for (uint32_t a = 0; a < 3; ++a) b.v[3 * vi + a][lane] = v[vi][int(a)];
+        b.prim[lane] = used ? ref_prims[leaf_refs[i + lane]] : kWideNoPrim;
+      }
+      out.blocks.push_back(b);
+    }
+  }
+  return out;
+}
+
+template <uint32_t N>
+NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves& leaves) {
+  NodeArray<WideNode<N>> out;
+  if (tree.empty()) return out;
+  if (leaves.first_block.size() != tree.nodes.size() ||
+      leaves.block_count.size() != tree.nodes.size())
+    throw Error("wide layouts: one leaf entry per tree node expected");
+  struct Item {
+    uint32_t src, parent_word;
+  };
+  std::vector<Item> todo{{0, 0}};
+  uint64_t reached = 0;
+  while (!todo.empty()) {
+    const Item it = todo.back();
+    todo.pop_back();
+    if (++reached > tree.nodes.size()) throw Error("wide layouts: build tree is not a tree");
+    if (out.size() >= kWideMaxNodes)
+      throw Error(fmt::format("wide layouts: more than {} nodes", kWideMaxNodes));
+    const uint32_t index = uint32_t(out.size());
+    if (index > 0) out[it.parent_word >> 3].child[it.parent_word & 7u] = index;
+    out.emplace_back();
+    WideNode<N>& node = out.back();
+    node = WideNode<N>{};
+    float bounds[6][8];
+    for (uint32_t s = 0; s < N; ++s) set_slot(bounds, s, Box3f::empty());
+    const Collapse c = collapse(tree, leaves, it.src, N);
+    node.child_count = uint32_t(c.cut.size());
+    node.parent = it.parent_word;
+    for (uint32_t s = 0; s < N; ++s) node.child[s] = kWideEmpty;
+    // Inner children are pushed in reverse so that slot 0's subtree is numbered first.
+    for (uint32_t s = uint32_t(c.cut.size()); s-- > 0;) {
+      const BinaryNode& n = tree_node_at(tree, c.cut[s], "wide layouts");
+      set_slot(bounds, s, n.box);
+      if (leaves.block_count[c.cut[s]] != 0) {
+        node.child[s] = wide_leaf_word(leaves.first_block[c.cut[s]], leaves.block_count[c.cut[s]]);
+      } else {
+        todo.push_back({c.cut[s], (index << 3) | s});
+      }
+    }
+    for (uint32_t a = 0; a < 6; ++a)
+      for (uint32_t s = 0; s < N; ++s) node.bounds[a][s] = bounds[a][s];
+    for (uint32_t oct = 0; oct < 8; ++oct) {
+      std::vector<uint32_t> slots;
+      if (c.opened.empty()) {
+        slots.push_back(0);
+      } else {
+        geo_order(tree, c, it.src, oct, slots);
+      }
+      for (uint32_t s = uint32_t(c.cut.size()); s < N; ++s) slots.push_back(s);
+      set_order(node, oct, slots);
+    }
+  }
+  return out;
+}
+
+template <uint32_t N>
+void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles4> blocks,
+              uint32_t ref_count) {
+  const char* what = N == 4 ? "wide4 layout" : "wide8 layout";
+  if (nodes.empty()) {
+    if (!blocks.empty() || ref_count != 0)
+      throw Error(fmt::format("{}: no nodes but {} references", what, ref_count));
+    return;
+  }
+  if (nodes[0].parent != 0) throw Error(fmt::format("{}: the root has a parent link", what));
+  std::vector<uint8_t> block_seen(blocks.size(), 0);
+  uint64_t used_lanes = 0;
+  const auto inside = [](const Box3f& in, const Box3f& out) {
+    return in.lo.x >= out.lo.x && in.lo.y >= out.lo.y && in.lo.z >= out.lo.z &&
+           in.hi.x <= out.hi.x && in.hi.y <= out.hi.y && in.hi.z <= out.hi.z;
+  };
+  checked_walk(nodes.size(), what, kNoUnreachedNode, [&](uint32_t k, auto&& push) {
+    const WideNode<N>& n = nodes[k];
+    if (n.child_count < 1 || n.child_count > N)
+      throw Error(fmt::format("{}: node {} has {} children", what, k, n.child_count));
+    const Box3f own = k == 0 ? Box3f{} : nodes[n.parent_node()].box(n.slot_in_parent());
+    if (k > 0 && (n.parent_node() >= nodes.size() || n.slot_in_parent() >= N ||
+                  nodes[n.parent_node()].child[n.slot_in_parent()] != k))
+      throw Error(fmt::format("{}: node {} has a wrong parent link", what, k));
+    for (uint32_t s = 0; s < N; ++s) {
+      const uint32_t w = n.child[s];
+      const Box3f b = n.box(s);
+      if (s >= n.child_count) {
+        if (w != kWideEmpty || !(b.lo.x == INFINITY && b.hi.x == -INFINITY && b.lo.y == INFINITY &&
+                                 b.hi.y == -INFINITY && b.lo.z == INFINITY && b.hi.z == -INFINITY))
+          throw Error(fmt::format("{}: node {} slot {} should be empty", what, k, s));
+        continue;
+      }
+      if (w == kWideEmpty) throw Error(fmt::format("{}: node {} slot {} is empty", what, k, s));
+      if (k > 0 && !inside(b, own))
+        throw Error(fmt::format("{}: node {} child {} box is not inside the node's", what, k, s));
+      if (wide_is_leaf(w)) {
+        const uint64_t first = wide_leaf_first(w), count = wide_leaf_count(w);
+        if (first + count > blocks.size())
+          throw Error(fmt::format("{}: node {} leaf blocks out of range", what, k));
+        for (uint64_t b2 = first; b2 < first + count; ++b2) {
+          if (block_seen[b2]++) throw Error(fmt::format("{}: block {} in two leaves", what, b2));
+          bool gap = false;
+          for (uint32_t lane = 0; lane < 4; ++lane) {
+            const bool used = blocks[b2].prim[lane] != kWideNoPrim;
+            if (used && gap)
+              throw Error(fmt::format("{}: block {} has an unused lane first", what, b2));
+            gap = gap || !used;
+            used_lanes += used;
+          }
+        }
+      } else {
+        push(w);
+      }
+    }
+    for (uint32_t oct = 0; oct < 8; ++oct) {
+      uint32_t seen = 0;
+      for (uint32_t p = 0; p < N; ++p) {
+        const uint32_t s = n.order_slot(oct, p);
+        if (s >= N || (seen >> s) & 1u || (p < n.child_count) != (s < n.child_count))
+          throw Error(
+              fmt::format("{}: node {} octant {} order is not a permutation with empty "
+                          "slots last",
+                          what, k, oct));
+        seen |= 1u << s;
+      }
+    }
+  });
+  for (size_t b = 0; b < blocks.size(); ++b)
+    if (!block_seen[b]) throw Error(fmt::format("{}: block {} in no leaf", what, b));
+  if (used_lanes > ref_count || (ref_count > 0 && used_lanes == 0))
+    throw Error(fmt::format("{}: {} references in the blocks for {} in the tree", what, used_lanes,
+                            ref_count));
+}
+
+template NodeArray<WideNode<4>> make_wide_layout<4>(const BinaryTree&, const WideLeaves&);
+template NodeArray<WideNode<8>> make_wide_layout<8>(const BinaryTree&, const WideLeaves&);
+template void validate<4>(const NodeArray<WideNode<4>>&, std::span<const WideTriangles4>, uint32_t);
+template void validate<8>(const NodeArray<WideNode<8>>&, std::span<const WideTriangles4>, uint32_t);
+
+}  // namespace raycode

@@ -1,0 +1,32 @@
+#pragma once
+// The CPU tracer's code for the wide methods, one table per instruction set (WideIsa): each
+// entry traces a run of rays with one method, hit mode and counting kind. The tables live in
+// the translation units compiled for their ISA (wide_scalar.cpp, wide_avx2.cpp, wide_avx512.cpp).
+#include <cstddef>
+
+#include "raycode/trace.hpp"
+
+namespace raycode {
+
+// Traces rays[0, n) into hits (and counters, when the entry is a counting one).
+using WideRunFn = void (*)(const TraceViews& v, const Ray* rays, Hit* hits, RayCounters* counters,
+                           size_t n);
+
+// fn[wide method][any-hit][counting]; the methods in table order (wide_method_index).
+struct WideKernels {
+  WideRunFn fn[4][2][2];
+};
+
+RAYCODE_HD constexpr uint32_t wide_method_index(Method m) {
+  return m == Method::Wide4Stack     ? 0
+         : m == Method::Wide8Stack   ? 1
+         : m == Method::Wide4Raycode ? 2
+                                     : 3;
+}
+
+// The table of each ISA; nullptr where this build has no code for it (not an x86-64 build).
+const WideKernels* wide_kernels_scalar();
+const WideKernels* wide_kernels_avx2();
+const WideKernels* wide_kernels_avx512();
+
+}  // namespace raycode
