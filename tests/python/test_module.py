@@ -96,8 +96,9 @@ def test_build_statistics(scene, builder):
     assert a.peak_bytes > 0
     assert set(a.methods) == set(raycode.METHODS)
     assert a.layout_bytes["brute"] == 0
+    node_bytes = {"wide4": 128, "wide8": 256}  # the wide nodes (docs/wide.md); 32 for the binary ones
     for m in raycode.METHODS[1:]:
-        assert a.layout_bytes[m] == 32 * a.layout_nodes[m] > 0
+        assert a.layout_bytes[m] == node_bytes.get(m.split("-")[0], 32) * a.layout_nodes[m] > 0
     st = a.stats()
     assert st["nodes"] == a.nodes and st["epo"] == a.epo
     assert raycode.build(scene, builder).epo is None
