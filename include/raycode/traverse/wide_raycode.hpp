@@ -13,8 +13,11 @@
 //   - a bit per level saying whether the closest hit shrank since the mask was made (dirty: a
 //     mask of several children is tested again before one is taken; one child left is taken,
 //     its own test ends it).
-// An ancestor whose level fell out of the registers is resumed by testing its children again and
-// keeping the positions after the child climbed from (its slot is in the child's parent link).
+// On a hit, the levels whose bound is now beyond it are cleared at once. A node that is done
+// climbs by parent links alone straight to the nearest ancestor with children left, and the walk
+// ends when none is left. An ancestor whose level fell out of the registers is resumed by testing
+// its children again and keeping the positions after the child climbed from (its slot is in the
+// child's parent link).
 #include <cstdint>
 
 #include "raycode/core/bits.hpp"
