@@ -131,9 +131,9 @@ elseif(NOT RAYCODE_EMBREE STREQUAL "OFF")
   message(FATAL_ERROR "RAYCODE_EMBREE must be AUTO, ON or OFF, not '${RAYCODE_EMBREE}'")
 endif()
 if(RAYCODE_HAVE_EMBREE)
-  file(GLOB RAYCODE_PEER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer/*.cpp)
+  file(GLOB RAYCODE_PEER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/peer/*.cpp)
   add_library(raycode_embree STATIC ${RAYCODE_PEER_SOURCES})
-  target_include_directories(raycode_embree PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+  target_include_directories(raycode_embree PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
   target_link_libraries(raycode_embree PUBLIC raycode PRIVATE embree)
   target_compile_definitions(raycode_embree PUBLIC RAYCODE_HAVE_EMBREE=1)
 else()
@@ -149,11 +149,6 @@ list(REMOVE_ITEM RAYCODE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 add_library(raycode_cli_app STATIC ${RAYCODE_CLI_SOURCES})
 target_include_directories(raycode_cli_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(raycode_cli_app PUBLIC raycode raycode_embree CLI11::CLI11)
-# `raycode report` runs the page script of python/report/ with the checkout's .venv when it is
-# there, else the installed copy (share/raycode/report/) with python3 (docs/report.md).
-target_compile_definitions(raycode_cli_app PRIVATE
-  RAYCODE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-  RAYCODE_REPORT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/raycode/report/raycode_report.py")
 add_executable(raycode_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 set_target_properties(raycode_cli PROPERTIES OUTPUT_NAME raycode RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(raycode_cli PRIVATE raycode_cli_app)
@@ -246,8 +241,6 @@ install(TARGETS ${RAYCODE_EXPORTED} EXPORT raycode-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS raycode_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/raycode DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/python/report/raycode_report.py
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/raycode/report)
 set(RAYCODE_CONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/raycode)
 install(EXPORT raycode-targets NAMESPACE raycode:: DESTINATION ${RAYCODE_CONFIG_DIR})
 configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/raycode-config.cmake.in

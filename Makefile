@@ -44,7 +44,7 @@ python: venv
 # RAYCODE_PYTHON_MODULE=required: the module's tests fail, not skip, when it does not import.
 test: build python
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	RAYCODE_BIN=$(BUILD)/bin/raycode RAYCODE_PYTHON_MODULE=required $(PY) -m pytest -q tests/python
+	RAYCODE_BIN=$(BUILD)/bin/raycode RAYCODE_PYTHON=$(abspath $(PY)) RAYCODE_PYTHON_MODULE=required $(PY) -m pytest -q tests/python
 
 # The CTest suite under ASan + UBSan (the debug preset): any report fails its test. No
 # benchmarks (nothing runs them here, and they double the sanitized build).
@@ -92,8 +92,9 @@ demo: build
 SHARED_SCENES ?= ../shared/scenes
 REPORT_SCENES := $(wildcard $(SHARED_SCENES)/*.obj.gz $(SHARED_SCENES)/*.ply.gz)
 REPORT_OUT    ?= out/report
-report: build venv
-	$(BUILD)/bin/raycode report $(foreach s,$(REPORT_SCENES),--scene $(s)) --out $(REPORT_OUT) $(REPORT_ARGS)
+# The page is drawn by .venv's raycode.report (make python puts the module there).
+report: build python
+	RAYCODE_PYTHON=$(abspath $(PY)) $(BUILD)/bin/raycode report $(foreach s,$(REPORT_SCENES),--scene $(s)) --out $(REPORT_OUT) $(REPORT_ARGS)
 
 bench: build
 	$(BUILD)/bin/raycode bench

@@ -38,8 +38,12 @@ void Progress::draw(double seconds) {
   if (total_ > 0) {
     const uint64_t done = std::min<uint64_t>(done_.load(), total_);
     const int width = 30, filled = int(width * done / total_);
-    line = fmt::format("\r{} [{}{}] {}/{} {:.1f} s", label_, std::string(filled, '='),
-                       std::string(width - filled, ' '), done, total_, seconds);
+    // The time left at the pace so far (the steps of a phase cost alike).
+    const std::string left =
+        done > 0 ? fmt::format(", {:.0f} s left", seconds * double(total_ - done) / double(done))
+                 : std::string();
+    line = fmt::format("\r{} [{}{}] {}/{} {:.1f} s{}", label_, std::string(filled, '='),
+                       std::string(width - filled, ' '), done, total_, seconds, left);
   } else {
     line = fmt::format("\r{} ... {:.1f} s", label_, seconds);
   }

@@ -12,8 +12,9 @@ namespace raycode::cli {
 
 class Progress {
  public:
-  // total = 0: no known amount (elapsed time only). Draws from a background thread every
-  // 200 ms once a second has passed; the line is cleared when the Progress ends.
+  // total = 0: no known amount (elapsed time only); otherwise a bar, the steps done and the
+  // time left at the pace so far. Draws from a background thread every 200 ms once a second has
+  // passed; the line is cleared when the Progress ends.
   Progress(std::string label, uint64_t total = 0);
   ~Progress();
   Progress(const Progress&) = delete;

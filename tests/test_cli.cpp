@@ -241,13 +241,15 @@ TEST(Cli, ReportChecksItsInputsBeforeAnyWork) {
   expect_clean_failure(
       run_cli(fmt::format("report --quick --scene proc:soup:200 --out {}", q(dir / "file.txt" / "r")), dir),
       "--out", "output under a file");
-  // No Python with matplotlib: said before the measurements start.
+  // No Python that can import raycode.report: said, with the fix, before the measurements start.
   const std::string no_python =
-      fmt::format("env RAYCODE_REPORT_PYTHON={} '{}' report --quick --scene proc:soup:200 --out {} >{} 2>{}",
+      fmt::format("env RAYCODE_PYTHON={} '{}' report --quick --scene proc:soup:200 --out {} >{} 2>{}",
                   q(dir / "no-such-python"), RAYCODE_CLI_PATH, q(out), q(dir / "o.txt"), q(dir / "e.txt"));
   const int status = std::system(no_python.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
-  EXPECT_NE(slurp(dir / "e.txt").find("matplotlib"), std::string::npos) << slurp(dir / "e.txt");
+  const std::string err = slurp(dir / "e.txt");
+  EXPECT_NE(err.find("cannot import raycode.report"), std::string::npos) << err;
+  EXPECT_NE(err.find("RAYCODE_PYTHON"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out / "results.json"));
 }
 

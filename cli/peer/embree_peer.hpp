@@ -8,9 +8,17 @@
 
 namespace raycode::peer {
 
+// How Embree builds the scene. Default is what a user gets without asking (no scene flags,
+// RTC_BUILD_QUALITY_MEDIUM): the peer raycode's speed is compared with. Robust adds
+// RTC_SCENE_FLAG_ROBUST and RTC_BUILD_QUALITY_HIGH (the agreement tests' peer: watertight, like
+// raycode's triangle test), which makes Embree slower.
+enum class EmbreeBuild { Default, Robust };
+// "default", "robust".
+const char* embree_build_id(EmbreeBuild b);
+
 class EmbreeScene {
  public:
-  explicit EmbreeScene(const Scene& scene);  // robust, high-quality build
+  explicit EmbreeScene(const Scene& scene, EmbreeBuild build = EmbreeBuild::Robust);
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;
