@@ -9,6 +9,9 @@
 
 namespace raycode::detail {
 
+// s with its line breaks made spaces: assimp's messages may span lines, an error stays one.
+std::string one_line(std::string s);
+
 // Triangles of a file through assimp (gzip-compressed when the name ends in .gz), in load
 // order: nodes depth first from the root, a node's meshes in order, a mesh's faces in order,
 // node transforms applied. Throws Error naming the file and the problem.
