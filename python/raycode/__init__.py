@@ -11,35 +11,46 @@ docs/python.md is the manual.
 """
 from __future__ import annotations
 
-from . import _raycode
-from ._accel import Accel, build
-from ._arrays import COUNTER_FIELDS, HIT_DTYPE, MISS
-from ._raygen import (ao_rays, default_view, diffuse_rays, dir_rays, generate_rays, inside_rays,
-                      primary_rays, shadow_rays)
-from ._scene import Scene
+import importlib.util
 
-__version__ = "0.1.0"
+# The package's pure-Python tools (python -m raycode.bench, raycode._ratio) need no compiled
+# extension, so they run from a source checkout before `make python`; there the module API is
+# absent and each of its names raises ImportError. A present but broken extension still fails
+# `import raycode`.
+if importlib.util.find_spec(f"{__name__}._raycode") is None:
+    def __getattr__(name: str):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        raise ImportError(f"raycode.{name}: the compiled extension raycode._raycode is not built "
+                          "(make python, or pip install .)")
+else:
+    from . import _raycode
+    from ._accel import Accel, build
+    from ._arrays import COUNTER_FIELDS, HIT_DTYPE, MISS
+    from ._raygen import (ao_rays, default_view, diffuse_rays, dir_rays, generate_rays, inside_rays,
+                          primary_rays, shadow_rays)
+    from ._scene import Scene
 
-#: Every traversal method id, brute (every triangle: the reference) first.
-METHODS: tuple[str, ...] = tuple(_raycode.method_ids())
-#: The BVH builders.
-BUILDERS: tuple[str, ...] = ("sah", "sbvh", "median")
-#: The hit modes.
-MODES: tuple[str, ...] = ("closest", "any")
-#: The kinds of generate_rays.
-RAY_KINDS: tuple[str, ...] = tuple(_raycode.ray_kinds())
-#: The largest explicit thread count.
-MAX_THREADS: int = _raycode.MAX_THREADS
+    __version__ = "0.1.0"
 
+    #: Every traversal method id, brute (every triangle: the reference) first.
+    METHODS: tuple[str, ...] = tuple(_raycode.method_ids())
+    #: The BVH builders.
+    BUILDERS: tuple[str, ...] = ("sah", "sbvh", "median")
+    #: The hit modes.
+    MODES: tuple[str, ...] = ("closest", "any")
+    #: The kinds of generate_rays.
+    RAY_KINDS: tuple[str, ...] = tuple(_raycode.ray_kinds())
+    #: The largest explicit thread count.
+    MAX_THREADS: int = _raycode.MAX_THREADS
 
-def method_family(method: str) -> str:
-    """The family of a method: stack, naive, skip, raycode, trail, automaton or reference."""
-    return _raycode.method_family(method)
+    def method_family(method: str) -> str:
+        """The family of a method: stack, naive, skip, raycode, trail, automaton or reference."""
+        return _raycode.method_family(method)
 
-
-def procedural_scenes() -> list[str]:
-    """The NAMEs of ``proc:NAME[:SIZE]``."""
-    return _raycode.procedural_scene_names()
+    def procedural_scenes() -> list[str]:
+        """The NAMEs of ``proc:NAME[:SIZE]``."""
+        return _raycode.procedural_scene_names()
 
 
 __all__ = [

@@ -14,10 +14,13 @@ SHARED_SCENES = Path(os.environ.get("RAYCODE_SHARED_SCENES", ROOT.parent / "shar
 
 
 def import_raycode():
+    # The extension, not the package: the package imports without it (its pure-Python tools).
     if os.environ.get("RAYCODE_PYTHON_MODULE") == "required":
-        import raycode
-        return raycode
-    return pytest.importorskip("raycode", reason="the raycode module is not installed (make python)")
+        import raycode._raycode  # noqa: F401
+    else:
+        pytest.importorskip("raycode._raycode", reason="the raycode module is not installed (make python)")
+    import raycode
+    return raycode
 
 
 def shared_scene(name):
