@@ -120,7 +120,8 @@ void trace_into(const Accel& a, const Rays& rays, const HitsOut& hits,
 }
 
 // The library's trace() over the whole array in one call, no checks, the GIL held: the call
-// `raycode trace` times, against which scripts/python_bench.py measures trace_into's overhead.
+// `raycode trace` times, against which `python -m raycode.bench python` measures trace_into's
+// overhead.
 void trace_unchunked(const Accel& a, const Rays& rays, const HitsOut& hits,
                      const std::string& method, uint64_t threads) {
   if (hits.shape(0) != rays.shape(0))
