@@ -18,7 +18,8 @@ def import_raycode():
     if os.environ.get("RAYCODE_PYTHON_MODULE") == "required":
         import raycode._raycode  # noqa: F401
     else:
-        pytest.importorskip("raycode._raycode", reason="the raycode module is not installed (make python)")
+        pytest.importorskip("raycode._raycode",
+                            reason="the raycode module is not installed (make python)")
     import raycode
     return raycode
 

@@ -130,9 +130,10 @@ def test_cli_mode_writes_every_sample_and_prints_the_tables(tmp_path):
 
 def python_mode_env():
     """An environment whose raycode has both the driver and the compiled extension, or None."""
-    probe = "import importlib.util as u; import raycode.bench; assert u.find_spec('raycode._raycode')"
+    probe = "import importlib.util as u, raycode.bench; assert u.find_spec('raycode._raycode')"
     for env in (SOURCE_ENV, {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}):
-        if subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True).returncode == 0:
+        done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True)
+        if done.returncode == 0:
             return env
     return None
 

@@ -15,6 +15,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import _record
 from ._record import Series, rotated
 
 #: `raycode bench` options taken as they are from the driver's own (the camera belongs to a
@@ -130,7 +131,6 @@ def run_rounds(run: dict, args, binaries: dict[str, str], rounds: int) -> None:
 
 
 def main(args) -> dict:
-    from . import _record
     binaries = {"new": find_binary(args.raycode)}
     if args.against:
         binaries["old"] = find_binary(args.against)

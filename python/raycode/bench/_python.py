@@ -11,6 +11,7 @@ import sys
 import time
 from typing import Callable
 
+from . import _record
 from ._record import Series, rotated
 
 Tracer = Callable[[int], object]  # threads -> result
@@ -87,12 +88,12 @@ def tracers(args, raycode, scene, accel, rays) -> dict[str, tuple[Tracer, bool]]
 
 
 def main(args) -> dict:
-    from . import _record
     import raycode  # the compiled extension: this mode times it
     scene = raycode.Scene.load(args.scene)
     accel = raycode.build(scene, "sah")
     rays = raycode.primary_rays(scene, width=args.width, height=args.height)
-    threads = [(os.cpu_count() or 1) if t == "all" else int(t) for t in args.threads_list.split(",")]
+    threads = [(os.cpu_count() or 1) if t == "all" else int(t)
+               for t in args.threads_list.split(",")]
     tr = tracers(args, raycode, scene, accel, rays)
     configs = [(label, t) for label, (_, threaded) in tr.items() for t in threads
                if threaded or t == 1]
