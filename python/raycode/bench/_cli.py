@@ -1,7 +1,8 @@
 """The `cli` mode: `raycode bench` over scenes × builders × ISAs (× two binaries with
 --against), in rounds. A configuration is one `raycode bench` call (one scene, builder, ISA and
 binary: every method, ray kind and thread count of the run); round r calls every configuration
-once, in the order rotated by r, and the methods of an explicit --methods list rotated by r too.
+once, in the order rotated by r, and the methods of --methods rotated by r too ("all" becomes
+the list the first call ran).
 Sample r of every series is the call of round r, so all series of a run pair by round."""
 from __future__ import annotations
 
@@ -90,10 +91,9 @@ def command(binary: str, c: Config, args, methods: str, json_path: Path) -> list
     return cmd
 
 
-def round_methods(methods: str, round_index: int) -> str:
-    if methods == "all":  # the CLI's own order: the driver does not know the list
-        return methods
-    return ",".join(rotated(methods.split(","), round_index))
+def round_methods(methods: list[str] | None, round_index: int) -> str:
+    """The --methods of round r: the list rotated by r; "all" until the list is known."""
+    return "all" if methods is None else ",".join(rotated(methods, round_index))
 
 
 def run_rounds(run: dict, args, binaries: dict[str, str], rounds: int) -> None:
@@ -101,11 +101,13 @@ def run_rounds(run: dict, args, binaries: dict[str, str], rounds: int) -> None:
     series = Series()
     cfgs = configs(args, binaries)
     embree = {}
+    # "all" is the binary's list: the first call tells it, and the later rounds rotate it.
+    methods_list = None if args.methods == "all" else args.methods.split(",")
     with tempfile.TemporaryDirectory(prefix="raycode-bench-") as tmp:
         out = Path(tmp) / "bench.json"
         for r in range(rounds):
             order = rotated(cfgs, r)
-            methods = round_methods(args.methods, r)
+            methods = round_methods(methods_list, r)
             run["rounds"].append({"order": [c.label() for c in order], "methods": methods})
             for i, c in enumerate(order):
                 print(f"round {r + 1}/{rounds}, {i + 1}/{len(order)}: {c.label()}",
@@ -117,6 +119,10 @@ def run_rounds(run: dict, args, binaries: dict[str, str], rounds: int) -> None:
                                      f"{shlex.join(cmd)}\n{done.stdout}{done.stderr}")
                 doc = json.loads(out.read_text())
                 embree[c.binary] = doc.get("embree")
+                if methods_list is None:
+                    methods_list = list(dict.fromkeys(row["method"] for row in doc["results"]
+                                                      if row["method"] != doc.get("embree")))
+                    methods = round_methods(methods_list, r)
                 for row in doc["results"]:
                     key = {"binary": c.binary, "scene": c.scene, "builder": c.builder,
                            "isa": c.isa, "kind": row["kind"], "threads": row["threads"],
@@ -125,6 +131,7 @@ def run_rounds(run: dict, args, binaries: dict[str, str], rounds: int) -> None:
                                triangles=row.get("triangles"), device=row.get("device"),
                                bytes=row.get("bytes"), triangle_bytes=row.get("triangle_bytes"),
                                counters=row.get("counters"), row_isa=row.get("isa"))
+            run["rounds"][-1]["methods"] = methods
     series.check_complete(rounds)
     run["series"] = series.as_list()
     run["embree"] = embree
