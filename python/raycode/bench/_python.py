@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+from pathlib import Path
 from typing import Callable
 
 from . import _record
@@ -100,7 +101,9 @@ def main(args) -> dict:
     settings = {k: v for k, v in vars(args).items() if k not in ("out", "commit")}
     settings["baseline"] = args.baseline or f"raycode {args.method} (trace)"
     settings["threads"] = threads
-    run = _record.new_run("python", args.name, settings, args.commit)
+    # The commit of the checkout the extension was built in, when it is in one.
+    ext_dir = Path(raycode._raycode.__file__).resolve().parent
+    run = _record.new_run("python", args.name, settings, args.commit or _record.git_commit(ext_dir))
     series = Series()
     for r in range(args.rounds):
         order = rotated(configs, r)
