@@ -70,6 +70,9 @@ def add_arguments(p) -> None:
 
 def configs(args, binaries: dict[str, str]) -> list[Config]:
     out = []
+    scenes = [shlex.split(spec)[0] for spec in args.scene]
+    if len(set(scenes)) != len(scenes):  # a series is named by its scene, not by its options
+        raise SystemExit("raycode.bench: a scene is given twice (--scene)")
     for spec in args.scene:
         words = shlex.split(spec)
         for b in binaries:
