@@ -110,9 +110,13 @@ def write(run: dict, out: Path) -> Path:
 
 
 def read(path: Path) -> dict:
-    run = json.loads(Path(path).read_text())
-    if run.get("schema") != SCHEMA:
-        raise SystemExit(f"{path}: not a run.json of this driver (schema {run.get('schema')!r}, "
+    try:
+        run = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"{path}: cannot read a run.json ({e})")
+    if not isinstance(run, dict) or run.get("schema") != SCHEMA:
+        found = run.get("schema") if isinstance(run, dict) else None
+        raise SystemExit(f"{path}: not a run.json of this driver (schema {found!r}, "
                          f"this driver reads {SCHEMA})")
     return run
 
