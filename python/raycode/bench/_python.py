@@ -79,7 +79,7 @@ def tracers(args, raycode, scene, accel, rays) -> dict[str, tuple[Tracer, bool]]
         tm = trimesh.Trimesh(vertices=tris.reshape(-1, 3),
                              faces=np.arange(3 * len(tris)).reshape(-1, 3), process=False)
         engine = type(tm.ray).__module__.split(".")[-1]
-        if "embree" not in engine:  # trimesh's own engine is orders of magnitude slower
+        if "embree" not in engine:  # trimesh's own engine tests triangles in numpy: no BVH peer
             print(f"trimesh: left out (its ray engine is {engine}, not embreex)", file=sys.stderr)
         else:
             o, d = r6[:, 0:3].astype(np.float64), r6[:, 3:6].astype(np.float64)
