@@ -8,25 +8,33 @@ from pathlib import Path
 
 import numpy as np
 
-FAMILIES = {
-    "stack-dist": "stack",
-    "stack-axis": "stack",
-    "stack-naive": "naive",
-    "stack-random": "naive",
-    "skip-fixed": "skip",
-    "skip-random": "skip",
-    "raycode-axis": "raycode",
-    "raycode-geo": "raycode",
-    "hapala": "automaton",
-    "raycode-trail": "trail",
-}
-LAYOUTS = {
-    "stack": "bvh32",
-    "naive": "bvh32",
-    "skip": "skip-fixed",
-    "raycode": "raycode-geo",
-    "automaton": "raycode-axis",
-    "trail": "raycode-geo",
+# The method table's columns (include/raycode/traverse/method_id.hpp, docs/methods.md) for the
+# methods the fakes use: the shape of results.json's method_info, with made-up state bytes.
+def _info(family, layout, width, order, state, runs="both"):
+    return {"family": family, "layout": layout, "width": width, "order": order, "state": state,
+            "state_bytes": 8 * width, "stackless": state not in ("stack", "none"), "runs": runs}
+
+
+METHOD_INFO = {
+    "brute": _info("reference", "none", 0, "none", "none"),
+    "stack-dist": _info("stack", "bvh32", 2, "distance", "stack"),
+    "stack-axis": _info("stack", "bvh32", 2, "axis", "stack"),
+    "stack-naive": _info("naive", "bvh32", 2, "fixed", "stack"),
+    "stack-random": _info("naive", "bvh32", 2, "random", "stack"),
+    "skip-fixed": _info("skip", "skip-fixed", 2, "fixed", "skip-links"),
+    "skip-random": _info("skip", "skip-random", 2, "random", "skip-links"),
+    "raycode-axis": _info("raycode", "raycode-axis", 2, "axis", "parent-links"),
+    "raycode-geo": _info("raycode", "raycode-geo", 2, "geometry", "parent-links"),
+    "hapala": _info("automaton", "raycode-axis", 2, "axis", "parent-links"),
+    "raycode-sib": _info("raycode", "raycode-sib", 2, "geometry", "parent-links"),
+    "raycode-trail": _info("trail", "raycode-geo", 2, "geometry", "trail"),
+    "dist-trail": _info("trail", "raycode-geo", 2, "distance", "trail"),
+    "dist-trail-short": _info("trail", "raycode-geo", 2, "distance", "short-stack"),
+    "gpu-stack-aila": _info("stack", "aila64", 2, "distance", "stack", runs="gpu-only"),
+    "wide4-stack": _info("stack", "wide4", 4, "distance", "stack"),
+    "wide8-stack": _info("stack", "wide8", 8, "distance", "stack"),
+    "wide4-raycode": _info("raycode", "wide4", 4, "geometry", "parent-links"),
+    "wide8-raycode": _info("raycode", "wide8", 8, "geometry", "parent-links"),
 }
 METHODS = ["stack-dist", "skip-fixed", "raycode-geo", "stack-naive"]
 
@@ -69,8 +77,9 @@ def image(path, rng):
     plt.imsave(path, rng.random((60, 80)), cmap="magma")
 
 
-def fake_results(out_dir=None, methods=METHODS, builders=("sah", "sbvh"), seed=1):
-    """The results dict; with out_dir, also its results.json and images there."""
+def fake_results(out_dir=None, methods=METHODS, builders=("sah", "sbvh"), seed=1, embree=True):
+    """The results dict; with out_dir, also its results.json and images there. embree: whether
+    Embree was built in (its timings beside the methods') or not."""
     rng = np.random.default_rng(seed)
     dirs = directions()
     scene = {
@@ -98,7 +107,7 @@ def fake_results(out_dir=None, methods=METHODS, builders=("sah", "sbvh"), seed=1
             "methods": {},
         }
         for j, m in enumerate(methods):
-            fam = FAMILIES[m]
+            fam = METHOD_INFO[m]["family"]
             base = 1.1 + 0.15 * j + (0.8 if fam == "naive" else 0)
             per_dir = [float(base * (1 + 0.4 * rng.random())) for _ in dirs]
             lo, hi = int(np.argmin(per_dir)), int(np.argmax(per_dir))
@@ -109,7 +118,7 @@ def fake_results(out_dir=None, methods=METHODS, builders=("sah", "sbvh"), seed=1
             ]
             rate = float(2e6 / base * (1.1 if b == "sbvh" else 1.0))
             entry["methods"][m] = {
-                "layout": LAYOUTS[fam],
+                "layout": METHOD_INFO[m]["layout"],
                 "layout_bytes": 64032,
                 "direction": {
                     "dirs": dirs,
@@ -151,9 +160,10 @@ def fake_results(out_dir=None, methods=METHODS, builders=("sah", "sbvh"), seed=1
             "heat_quantity": "box_tests",
         },
         "methods": list(methods),
-        "method_info": {m: {"family": FAMILIES[m], "layout": LAYOUTS[FAMILIES[m]]} for m in methods},
+        "method_info": {m: METHOD_INFO[m] for m in methods},
         "scenes": [scene],
     }
+    add_contract_fields(data, rng, embree=embree)
     if out_dir is not None:
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -162,4 +172,45 @@ def fake_results(out_dir=None, methods=METHODS, builders=("sah", "sbvh"), seed=1
             for rel in b["heat"]["images"].values():
                 image(out_dir / rel, rng)
         (out_dir / "results.json").write_text(json.dumps(data, indent=1))
+    return data
+
+
+ROUNDS = 7
+
+
+def speed_samples(rng, rays, rate, rounds, jitter):
+    """Seconds of `rounds` traces of `rays` rays at `rate` rays/s, each round slowed alike by
+    the shared machine (`jitter`, one factor per round) and a little on its own."""
+    return [float(rays / rate * j * (1 + 0.01 * rng.standard_normal())) for j in jitter]
+
+
+def add_contract_fields(data, rng, embree=True, rounds=ROUNDS):
+    """Adds what issue 18's results.json has beyond the older writer's: the full method_info,
+    each scene's interleaved speed samples (made from rays_per_s, so that rays / median(seconds)
+    is about the rate), and embree. Works on a real older results.json too."""
+    for m in data["methods"]:
+        data["method_info"][m] = dict(METHOD_INFO[m], layout=data["method_info"][m].get("layout") or METHOD_INFO[m]["layout"])
+    settings = data.get("settings") or {}
+    rays = int(settings.get("speed_width", 80)) * int(settings.get("speed_height", 60))
+    for scene in data["scenes"]:
+        jitter = 1 + 0.2 * rng.random(rounds)
+        sets = {}
+        for kind in ("primary", "diffuse"):
+            seconds = {}
+            fastest = {}
+            for b in scene["builders"]:
+                for m, r in b["methods"].items():
+                    rates = (r.get("rays_per_s") or {}).get(kind) or {}
+                    for t, rate in rates.items():
+                        if isinstance(rate, (int, float)) and rate > 0:
+                            series = speed_samples(rng, rays, rate, rounds, jitter)
+                            seconds.setdefault(b["builder"], {}).setdefault(m, {})[t] = series
+                            fastest[t] = max(fastest.get(t, 0), rate)
+            if embree:
+                seconds["embree"] = {t: speed_samples(rng, rays, rate * 1.25, rounds, jitter) for t, rate in fastest.items()}
+            sets[kind] = {"rays": rays, "seconds": seconds}
+        scene["speed"] = {"rounds": rounds, "threads": {"1": 1, "all": int(data.get("threads_all") or 2)}, "sets": sets}
+    data["embree"] = {"id": "embree-rtcIntersect1", "config": "default"} if embree else None
+    data["embree_unavailable"] = None if embree else "raycode was configured with RAYCODE_EMBREE=OFF"
+    data.pop("findings", None)
     return data
