@@ -8,6 +8,6 @@ paired speed comparisons), readings and findings, plots (in parallel processes),
 template and CSS of templates/). docs/report.md is the manual."""
 from .findings import QUESTIONS, findings
 from .page import build
-from .schema import FORMAT, ReportError, check, load_results, schema
+from .schema import FORMAT, ReportError, check, load_results, results_schema
 
-__all__ = ["FORMAT", "QUESTIONS", "ReportError", "build", "check", "findings", "load_results", "schema"]
+__all__ = ["FORMAT", "QUESTIONS", "ReportError", "build", "check", "findings", "load_results", "results_schema"]

@@ -49,7 +49,8 @@ def scene_slug(data, si) -> str:
 def _save(fig, out_dir: Path, name: str) -> str:
     rel = f"plots/{name}.png"
     tmp = out_dir / f"plots/.{name}.tmp.png"
-    fig.savefig(tmp, dpi=DPI)
+    # The fastest zlib level: the PNGs are a little larger, their encoding several times cheaper.
+    fig.savefig(tmp, dpi=DPI, pil_kwargs={"compress_level": 1})
     os.replace(tmp, out_dir / rel)
     pyplot().close(fig)
     return rel
@@ -82,46 +83,64 @@ def _figure(width, height, rows=1, cols=1, bottom=0.28, top=0.86, wspace=0.25, h
 
 
 def plot_direction(case: Case, out_dir):
+    """One figure of every method's map on one colour scale. The maps are tiles of one image and
+    the graticules, dots and marks one artist each: a figure costs the same few draws however
+    many methods it has."""
     ms = [m for m in case.traversals if case.get(m, "direction", "dirs")
           and any(is_num(x) for x in case.get(m, "direction", "box_tests_per_oracle") or [])]
     if not ms:
         return None
+    from matplotlib.collections import LineCollection
+
     plt = pyplot()
     vals = [x for m in ms for x in case.get(m, "direction", "box_tests_per_oracle") if is_num(x)]
     vmin, vmax = min(vals), max(vals)
     vmax = vmax if vmax > vmin else vmin + 1e-9
     cols = min(3, len(ms))
     rows = math.ceil(len(ms) / cols)
-    w, h = 4.4 * cols, 2.35 * rows + 1.1
-    fig = plt.figure(figsize=(w, h))
+    # Tile (c, r) spans map x in [c*TW - 2√2, ...]: map units, the ellipse 4√2 wide and 2√2 high.
+    ew, eh = 4 * sphere.SQRT2, 2 * sphere.SQRT2
+    tw, th = ew * 1.06, eh * 1.28  # room around a map for its title
+    mh, mw = sphere.MAP_HEIGHT, sphere.MAP_WIDTH
+    img = np.full((rows * round(mh * th / eh), cols * round(mw * tw / ew)), np.nan)
+    ph, pw = img.shape[0] // rows, img.shape[1] // cols
     lines, outline = sphere.graticule()
-    e = (-2 * sphere.SQRT2, 2 * sphere.SQRT2, -sphere.SQRT2, sphere.SQRT2)
-    top, bar = 0.45 / h, 0.75 / h  # inches of the title and of the colour bar, as figure shares
-    cell_h = (1 - top - bar) / rows
-    image = None
+    segs, dots, marks = [], [], {"best_dir": [], "worst_dir": []}
+    fig = plt.figure(figsize=(4.4 * cols, 2.35 * rows + 1.1))
+    ax = fig.add_axes([0.005, 0.9 / fig.get_figheight(), 0.99, 1 - 1.35 / fig.get_figheight()])
     for i, m in enumerate(ms):
         r, c = divmod(i, cols)
-        ax = fig.add_axes([c / cols + 0.01, 1 - top - (r + 1) * cell_h, 1 / cols - 0.02, cell_h * 0.86])
-        dirs = case.get(m, "direction", "dirs")
-        image = ax.imshow(sphere.field(dirs, case.get(m, "direction", "box_tests_per_oracle")), extent=e,
-                          vmin=vmin, vmax=vmax, cmap="viridis", interpolation="bilinear", aspect="equal")
-        for x, y in lines:
-            ax.plot(x, y, color="white", lw=0.4, alpha=0.35)
-        ax.plot(*outline, color="#555", lw=0.8)
-        ax.scatter(*sphere.project(dirs), s=3, c="white", linewidths=0)
-        for key, marker, colour in (("best_dir", "o", "white"), ("worst_dir", "X", "red")):
-            bd = case.get(m, "direction", key)
-            if bd:
-                ax.scatter(*sphere.project([bd]), s=60, marker=marker, linewidths=1.5, edgecolors=colour,
-                           facecolors="none" if marker == "o" else colour)
-        ax.set_xlim(e[0] * 1.01, e[1] * 1.01)
-        ax.set_ylim(e[2] * 1.02, e[3] * 1.02)
-        ax.set_axis_off()
-        ax.set_title(m, fontsize=10)
-    cax = fig.add_axes([0.2, 0.35 / h, 0.6, 0.12 / h])
+        y0, x0 = r * ph + (ph - mh) - 2, c * pw + (pw - mw) // 2
+        img[y0:y0 + mh, x0:x0 + mw] = sphere.field(case.get(m, "direction", "dirs"),
+                                                   case.get(m, "direction", "box_tests_per_oracle"))
+        # The tile's map centre in the axes' units (x right, y down: image rows).
+        cx, cy = c * tw + tw / 2, r * th + th - eh / 2 - 2 * th / ph
+        shift = lambda x, y, cx=cx, cy=cy: np.column_stack([cx + np.asarray(x), cy - np.asarray(y)])  # noqa: E731
+        segs += [shift(x, y) for x, y in lines]
+        segs.append(shift(*outline))
+        dots.append(shift(*sphere.project(case.get(m, "direction", "dirs"))))
+        for key in marks:
+            d = case.get(m, "direction", key)
+            if d:
+                marks[key].append(shift(*sphere.project([d])))
+        ax.text(cx, r * th + (th - eh) / 2, m, ha="center", va="center", fontsize=10)
+    image = ax.imshow(img, extent=(0, cols * tw, rows * th, 0), vmin=vmin, vmax=vmax, cmap="viridis",
+                      interpolation="bilinear", aspect="equal")
+    ax.add_collection(LineCollection(segs, colors="white", linewidths=0.4, alpha=0.35))
+    dots = np.concatenate(dots)
+    ax.scatter(dots[:, 0], dots[:, 1], s=3, c="white", linewidths=0)
+    for key, marker, colour in (("best_dir", "o", "white"), ("worst_dir", "X", "red")):
+        if marks[key]:
+            p = np.concatenate(marks[key])
+            ax.scatter(p[:, 0], p[:, 1], s=60, marker=marker, linewidths=1.5, edgecolors=colour,
+                       facecolors="none" if marker == "o" else colour)
+    ax.set_xlim(0, cols * tw)
+    ax.set_ylim(rows * th, 0)
+    ax.set_axis_off()
+    cax = fig.add_axes([0.2, 0.42 / fig.get_figheight(), 0.6, 0.12 / fig.get_figheight()])
     cb = fig.colorbar(image, cax=cax, orientation="horizontal")
     cb.set_label("box tests / oracle (one scale for every method; ○ best, ✕ worst direction)", fontsize=9)
-    fig.suptitle(f"Direction dependence: {case.title}", fontsize=11, y=1 - 0.12 / h)
+    fig.suptitle(f"Direction dependence: {case.title}", fontsize=11, y=1 - 0.12 / fig.get_figheight())
     return _save(fig, out_dir, f"direction-{case.slug}")
 
 

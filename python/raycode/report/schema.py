@@ -17,7 +17,7 @@ class ReportError(Exception):
 
 
 @lru_cache(maxsize=None)
-def schema() -> dict:
+def results_schema() -> dict:
     """The JSON Schema of results.json."""
     return json.loads(resources.files(__package__).joinpath("results.schema.json").read_text("utf-8"))
 
@@ -25,8 +25,8 @@ def schema() -> dict:
 def _validator():
     import jsonschema
 
-    cls = jsonschema.validators.validator_for(schema())
-    return cls(schema())
+    cls = jsonschema.validators.validator_for(results_schema())
+    return cls(results_schema())
 
 
 _JSON_TYPES = {"object": "an object", "array": "a list", "string": "a string", "boolean": "true or false",
