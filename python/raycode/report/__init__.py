@@ -6,8 +6,8 @@ One module per job: schema (the schema file and the checks it cannot state), num
 format and the paths of span.num), model (cases, the rules that pick methods by their properties,
 paired speed comparisons), readings and findings, plots (in parallel processes), page (the Jinja2
 template and CSS of templates/). docs/report.md is the manual."""
-from .findings import QUESTIONS, findings
+from .findings import QUESTIONS, findings_of
 from .page import build
 from .schema import FORMAT, ReportError, check, load_results, results_schema
 
-__all__ = ["FORMAT", "QUESTIONS", "ReportError", "build", "check", "findings", "load_results", "results_schema"]
+__all__ = ["FORMAT", "QUESTIONS", "ReportError", "build", "check", "findings_of", "load_results", "results_schema"]

@@ -303,6 +303,6 @@ def findings_document(data, derived: Derived, found) -> dict:
             "comparisons": derived.comparisons, "embree_rays_per_s": embree_rates(data, derived)}
 
 
-def findings(data) -> list:
+def findings_of(data) -> list:
     """The findings of a checked results dict (without the page's readings)."""
     return [f for f, _ in compute_findings(data, Derived(data))]

@@ -71,16 +71,15 @@ def _rank(error):
 def check(data: dict, out_dir: Path | None = None) -> None:
     """Raises ReportError naming the first field that breaks the schema (and, with out_dir, an
     image path that is no file of the folder)."""
-    errors = list(_validator().iter_errors(data))
+    if isinstance(data, dict) and data.get("format") != FORMAT:
+        # Another kind of file: its other fields are not worth a word.
+        raise ReportError("format: missing" if "format" not in data else
+                          f"format: is {data['format']!r}, expected {FORMAT!r}")
+    errors = sorted(_validator().iter_errors(data), key=_rank)
     if errors:
-        err = errors[0] if not isinstance(data, dict) else None
-        if err is None:
-            # oneOf/anyOf wrap their causes: report the most specific one.
-            import jsonschema
-
-            err = jsonschema.exceptions.best_match(errors, key=lambda e: jsonschema.exceptions.relevance(e))
-            while err.context:
-                err = sorted(err.context, key=_rank)[0]
+        err = errors[0]
+        while err.context:  # oneOf/anyOf wrap their causes: name the most specific one
+            err = sorted(err.context, key=_rank)[0]
         raise ReportError(_message(err))
     methods = set(data["methods"])
     for m in data["methods"]:
