@@ -20,10 +20,21 @@ target_include_directories(_raycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # importable (PYTHONPATH=<build>/python) and stubgen sees the module where the wheel puts it.
 set(RAYCODE_PY_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/raycode)
 set_target_properties(_raycode PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RAYCODE_PY_PACKAGE_DIR})
-file(GLOB RAYCODE_PY_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/raycode/*.py
-     ${CMAKE_CURRENT_SOURCE_DIR}/raycode/py.typed)
-add_custom_command(TARGET _raycode POST_BUILD
-                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${RAYCODE_PY_FILES} ${RAYCODE_PY_PACKAGE_DIR}
+# Every file of the package but the extension itself: its modules, sub-packages (report/) and
+# their data (the schema, the page's template and CSS), at the same relative paths.
+file(GLOB_RECURSE RAYCODE_PY_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/raycode
+     ${CMAKE_CURRENT_SOURCE_DIR}/raycode/*.py ${CMAKE_CURRENT_SOURCE_DIR}/raycode/py.typed
+     ${CMAKE_CURRENT_SOURCE_DIR}/raycode/*.json ${CMAKE_CURRENT_SOURCE_DIR}/raycode/*.j2
+     ${CMAKE_CURRENT_SOURCE_DIR}/raycode/*.css)
+set(RAYCODE_PY_COPY_COMMANDS)
+foreach(rel ${RAYCODE_PY_FILES})
+  get_filename_component(rel_dir ${rel} DIRECTORY)
+  list(APPEND RAYCODE_PY_COPY_COMMANDS
+       COMMAND ${CMAKE_COMMAND} -E make_directory ${RAYCODE_PY_PACKAGE_DIR}/${rel_dir}
+       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/raycode/${rel}
+               ${RAYCODE_PY_PACKAGE_DIR}/${rel})
+endforeach()
+add_custom_command(TARGET _raycode POST_BUILD ${RAYCODE_PY_COPY_COMMANDS}
                    COMMENT "copying the raycode package beside _raycode")
 # Type stubs of the extension: nanobind's stubgen imports the module just built, alone (not the
 # package, whose numpy the build environment need not have).
