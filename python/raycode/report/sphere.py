@@ -58,10 +58,15 @@ def field(dirs, values):
     v = np.asarray([np.nan if x is None else x for x in values], dtype=float)
     w = _weights(d.tobytes())
     keep = np.isfinite(v)
-    wk = w[:, keep]
+    # A missing sample weighs 0 in both sums (no copy of the weight matrix without its column).
+    # einsum, not @: a matrix-vector product this small loses to the BLAS threads' start-up,
+    # and on a busy machine by a factor of ten.
+    num = np.einsum("ij,j->i", w, np.where(keep, v, 0.0))
+    den = np.einsum("ij,j->i", w, keep.astype(float))
     inside, _ = grid()
     img = np.full(inside.shape, np.nan)
-    img[inside] = (wk @ v[keep]) / wk.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        img[inside] = num / den
     return img
 
 
