@@ -15,7 +15,7 @@ from .findings import compute_findings, embree_rates, findings_document
 from .model import MAIN_RATE, Case, Derived, cases, is_reference
 from .numbers import FINDINGS_FILE, Num, is_num, json_path
 from .plots import Job, column_label, draw_all, rate_columns
-from .readings import (BTO_IN, BTO_OUT, SHARES, compare_embree, reading_builders, reading_direction,
+from .readings import (BTO_IN, BTO_OUT, SHARES, reading_builders, reading_direction,
                        reading_naive, reading_outside_inside, reading_pictures, reading_speed)
 from .schema import load_results
 
@@ -227,21 +227,17 @@ def section_speed(data, derived, plots, embree_rates):
         cols = rate_columns([c])
         blocks += [h3(c.title), figure(plots.get(Job("speed", c.si, c.bi)), f"Rays per second, {c.title}")]
         rows = [[m] + [c.num(m, "rays_per_s", *col, scale="1e-6") for col in cols]
-                + [c.get(m, "layout") or "n/a", c.num(m, "layout_bytes"), None] for m in c.methods]
+                + [c.get(m, "layout") or "n/a", c.num(m, "layout_bytes")] for m in c.methods]
         css = [None] * len(rows)
         rates = embree_rates[c.si] if data.get("embree") is not None else None
         if rates:
-            path = lambda col: json_path("embree_rays_per_s", c.si, *col)  # noqa: E731
-            cells = [Num(path(col), rates.get(col[0], {}).get(col[1]), "1e-6", file=FINDINGS_FILE)
-                     if col[0] != "gpu" and rates.get(col[0], {}).get(col[1]) is not None else None for col in cols]
-            fastest = max((m for m in c.traversals if is_num(c.get(m, *MAIN_RATE))), key=lambda m: c.get(m, *MAIN_RATE),
-                          default=None)
-            e = compare_embree(derived, c, fastest) if fastest else None
-            rows.append([f"Embree ({data['embree']['id']})"] + cells + ["embree", None,
-                        ([f"{fastest} ÷ Embree: "] + e.parts()) if e else None])
+            # Embree's rates are rays / median(seconds) of its samples, like the methods' (findings.json).
+            cells = [Num(json_path("embree_rays_per_s", c.si, *col), rates[col[0]][col[1]], "1e-6", file=FINDINGS_FILE)
+                     if col[0] in rates and col[1] in rates[col[0]] else None for col in cols]
+            rows.append([f"Embree ({data['embree']['id']})"] + cells + ["embree", None])
             css.append("embree")
-        blocks.append(table(["method"] + [f"{column_label(col)} (M rays/s)" for col in cols]
-                            + ["layout", "layout bytes", "against Embree (primary, all threads)"], rows, css))
+        blocks.append(table(["method"] + [f"{column_label(col)} (M rays/s)" for col in cols] + ["layout", "layout bytes"],
+                            rows, css))
         blocks.append(reading(reading_speed(c, derived)))
         # The warp model (raycode report --warp-model; docs/warp-model.md), when present.
         kinds = sorted({k for m in c.methods for k in (c.get(m, "warp_model") or {})})

@@ -35,22 +35,22 @@ def side(ratio, margin):
     return 1 if ratio > 1 + margin else -1 if ratio < 1 - margin else 0
 
 
-def label(case: Case, m, kind="primary", threads="all") -> str:
-    return f"{case.title} · {m} · {kind} rays, {'1 thread' if threads == '1' else threads + ' threads'}"
+def label(where: str, kind="primary", threads="all") -> str:
+    return f"{where} · {kind} rays, {'1 thread' if threads == '1' else threads + ' threads'}"
 
 
 def compare_methods(derived: Derived, ca: Case, ma, cb: Case, mb, kind="primary", threads="all", tb=None):
     """Speed of (ca, ma) over (cb, mb) from their paired samples (tb: b's thread count)."""
     tb = tb or threads
     return derived.compare(ca.seconds(derived, ma, kind, threads), cb.seconds(derived, mb, kind, tb),
-                           label(ca, ma, kind, threads), label(cb, mb, kind, tb))
+                           label(f"{ca.title} · {ma}", kind, threads), label(f"{cb.title} · {mb}", kind, tb))
 
 
 def compare_embree(derived: Derived, case: Case, m, kind="primary", threads="all"):
     return derived.compare(case.seconds(derived, m, kind, threads),
                            derived.speed(case.si, "embree", kind, threads),
-                           label(case, m, kind, threads),
-                           f"{case.scene['name']} · Embree · {kind} rays, {threads} threads")
+                           label(f"{case.title} · {m}", kind, threads),
+                           label(f"{case.scene['name']} · Embree", kind, threads))
 
 
 def direction_pair(case: Case):
@@ -250,7 +250,7 @@ def reading_speed(case: Case, derived: Derived):
     if case.data.get("embree") is not None:
         e = compare_embree(derived, case, f, *MAIN_SPEED)
         if e is not None:
-            out.append([f"Against Embree on the same rays, {f} {e.verdict}: "] + e.parts() + [" Embree's rays/s."])
+            out.append([f"Against Embree on the same rays, {f} traces at "] + e.parts() + [" Embree's rays/s."])
     sized = [m for m in case.traversals if is_num(case.get(m, "layout_bytes"))]
     if sized:
         size = lambda m: case.get(m, "layout_bytes")  # noqa: E731
