@@ -18,8 +18,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.jobs < 1:
         ap.error("--jobs must be at least 1")
-    from .page import build
-    from .schema import ReportError
+    try:
+        from .page import build
+        from .schema import ReportError
+    except ImportError as e:
+        print(f"{PROG}: error: {e} (the page needs the extra: pip install 'raycode[report]', or "
+              "scripts/requirements.txt)", file=sys.stderr)
+        return 1
 
     try:
         page = build(args.dir, workers=args.jobs)

@@ -52,15 +52,6 @@ def is_timed_on_cpu(info: dict) -> bool:
     return info["runs"] == "both"
 
 
-RULES = {
-    "ray_code": is_ray_code,
-    "skip": is_skip,
-    "stackless": is_stackless,
-    "stack": is_stack,
-    "naive": is_naive,
-}
-
-
 # --- the paired speed comparisons ----------------------------------------------------------
 
 
