@@ -148,7 +148,7 @@ class Case:
 
     @property
     def slug(self):
-        return re.sub(r"[^A-Za-z0-9]+", "_", f"s{self.si}-{self.scene['name']}-{self.name}").strip("_")
+        return slug(self.si, self.scene["name"], self.name)
 
     def info(self, m) -> dict:
         return self.data["method_info"][m]
@@ -181,6 +181,11 @@ class Case:
 
     def seconds(self, derived: Derived, m, kind="primary", threads="all"):
         return derived.speed(self.si, (self.name, m), kind, threads)
+
+
+def slug(*parts) -> str:
+    """A file name's part from a scene index, name and builder: letters, digits and '_'."""
+    return re.sub(r"[^A-Za-z0-9]+", "_", "-".join(str(p) for p in (f"s{parts[0]}",) + parts[1:])).strip("_")
 
 
 def cases(data):

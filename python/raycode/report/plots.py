@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import sphere
-from .model import MAIN_RATE, Case, is_naive, is_reference
+from .model import MAIN_RATE, Case, is_naive, is_reference, slug
 from .numbers import dig, is_num
 from .progress import progress
 from .readings import BTO_IN, BTO_OUT, SHARES
@@ -40,10 +39,6 @@ class Job:
     si: int
     bi: int  # -1 for a plot per scene
 
-
-
-def scene_slug(data, si) -> str:
-    return re.sub(r"[^A-Za-z0-9]+", "_", f"s{si}-{data['scenes'][si]['name']}").strip("_")
 
 
 def _save(fig, out_dir: Path, name: str) -> str:
@@ -98,9 +93,10 @@ def plot_direction(case: Case, out_dir):
     vmax = vmax if vmax > vmin else vmin + 1e-9
     cols = min(3, len(ms))
     rows = math.ceil(len(ms) / cols)
-    # Tile (c, r) spans map x in [c*TW - 2√2, ...]: map units, the ellipse 4√2 wide and 2√2 high.
+    # The axes' units are the map's (the ellipse is 4√2 wide, 2√2 high); a tile is a map with room
+    # above it for its title, tiles in rows of `cols`, y downwards like the image's rows.
     ew, eh = 4 * sphere.SQRT2, 2 * sphere.SQRT2
-    tw, th = ew * 1.06, eh * 1.28  # room around a map for its title
+    tw, th = ew * 1.06, eh * 1.28
     mh, mw = sphere.MAP_HEIGHT, sphere.MAP_WIDTH
     img = np.full((rows * round(mh * th / eh), cols * round(mw * tw / ew)), np.nan)
     ph, pw = img.shape[0] // rows, img.shape[1] // cols
@@ -113,7 +109,7 @@ def plot_direction(case: Case, out_dir):
         y0, x0 = r * ph + (ph - mh) - 2, c * pw + (pw - mw) // 2
         img[y0:y0 + mh, x0:x0 + mw] = sphere.field(case.get(m, "direction", "dirs"),
                                                    case.get(m, "direction", "box_tests_per_oracle"))
-        # The tile's map centre in the axes' units (x right, y down: image rows).
+        # The centre of the tile's map.
         cx, cy = c * tw + tw / 2, r * th + th - eh / 2 - 2 * th / ph
         shift = lambda x, y, cx=cx, cy=cy: np.column_stack([cx + np.asarray(x), cy - np.asarray(y)])  # noqa: E731
         segs += [shift(x, y) for x, y in lines]
@@ -155,7 +151,7 @@ def plot_builders(data, si, out_dir):
     _bars(b, ms, rates, "M rays/s (primary, all threads)")
     a.legend(fontsize=8)
     fig.suptitle(f"Builders: {scene['name']}", fontsize=11)
-    return _save(fig, out_dir, f"builders-{scene_slug(data, si)}")
+    return _save(fig, out_dir, f"builders-{slug(si, scene['name'])}")
 
 
 def plot_outside_inside(case: Case, out_dir):

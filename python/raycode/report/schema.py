@@ -34,13 +34,11 @@ _JSON_TYPES = {"object": "an object", "array": "a list", "string": "a string", "
 
 
 def _json_type(value) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "true or false"
-    if isinstance(value, (int, float)):
-        return "a number"
-    return _JSON_TYPES[{dict: "object", list: "array", str: "string"}.get(type(value), "string")]
+    for kind, name in ((type(None), "null"), (bool, "true or false"), ((int, float), "a number"),
+                       (dict, "an object"), (list, "a list"), (str, "a string")):
+        if isinstance(value, kind):
+            return name
+    return type(value).__name__
 
 
 def _message(error) -> str:
