@@ -116,6 +116,13 @@ int run_info(const InfoArgs& a) {
     for (const auto& [bd, acc] : accels) fmt::print(" {:>14}", acc.layout_bytes(l.method));
     fmt::print("\n");
   }
+  // The method table's columns, one object per method (brute first).
+  j["methods"] = nlohmann::json::array();
+  for (Method m : all_methods()) {
+    nlohmann::json jm = {{"id", method_id(m)}};
+    jm.update(method_info_json(m));
+    j["methods"].push_back(jm);
+  }
   if (!a.json.empty()) write_json_file(a.json, j.dump(2));
   return 0;
 }

@@ -488,8 +488,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
   json methods_json = json::array(), info = json::object();
   for (Method m : methods) {
     methods_json.push_back(method_id(m));
-    info[std::string(method_id(m))] = {{"family", method_family(m)},
-                                       {"layout", layout_id(layout_of(m))}};
+    info[std::string(method_id(m))] = method_info_json(m);
   }
   json scenes = json::array();
   for (SceneInput& in : inputs) {

@@ -126,6 +126,14 @@ double best_seconds(uint32_t repeats, const std::function<void()>& f, const std:
   });
 }
 
+nlohmann::json method_info_json(Method m) {
+  const MethodInfo i = method_info(m);
+  return {{"family", i.family},   {"layout", i.layout},
+          {"width", i.width},     {"order", i.order},
+          {"state", i.state},     {"state_bytes", i.state_bytes},
+          {"stackless", i.stackless}, {"runs", i.runs}};
+}
+
 nlohmann::json warp_model_json(const WarpModelStats& s, const WarpOrder& order) {
   const WarpTally& t = s.tally;
   nlohmann::json j = {

@@ -86,6 +86,11 @@ double best_seconds(uint32_t repeats, const std::function<void()>& f, const std:
 // sums, ratios and stack figures, with the warp order.
 nlohmann::json warp_model_json(const WarpModelStats& s, const WarpOrder& order);
 
+// The columns of method m's row (method_info) as one JSON object: family, layout, width, order,
+// state, state_bytes, stackless, runs. What results.json's "method_info" and `raycode info
+// --json`'s "methods" hold (the latter with "id" added).
+nlohmann::json method_info_json(Method m);
+
 // The text and a newline, replacing the file whole (file_io.hpp).
 void write_json_file(const std::string& path, const std::string& text);
 PendingFile prepare_json_file(const std::string& path, const std::string& text);

@@ -1,6 +1,7 @@
 #pragma once
 // The traversal methods' stable string ids (from the table in traverse/method_id.hpp), the
 // builders and the hit modes. Host only.
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,12 +15,31 @@ std::string_view method_id(Method m);
 // Throws raycode::Error naming the valid ids when the id is unknown.
 Method parse_method(std::string_view id);
 // The one error for a Method value outside the table, whoever meets it (CPU tracer, GPU
-// launcher, layout queries): raycode::Error "unknown method N (valid: 0..9)".
+// launcher, layout queries): raycode::Error "unknown method N (valid: 0..K)", K = kMethodCount - 1.
 [[noreturn]] void throw_unknown_method(Method m);
-// The family a method belongs to, for grouping in reports: "stack" (stack-dist, stack-axis),
-// "naive" (stack-naive, stack-random: no order at all), "skip" (skip-fixed, skip-random),
-// "raycode" (raycode-axis, raycode-geo, raycode-sib), "trail" (raycode-trail, dist-trail,
-// dist-trail-short), "automaton" (hapala), "wide" (wide4-*, wide8-*), "reference" (brute).
+
+// The columns of a method's row of RAYCODE_METHODS, as the reports write them
+// (docs/methods.md). Vocabularies: family "reference", "stack", "naive", "skip", "raycode",
+// "trail", "automaton"; order "none", "distance", "axis", "geometry", "fixed", "random"; state
+// "none", "stack", "short-stack", "trail", "parent-links", "skip-links"; runs "both", "gpu-only".
+struct MethodInfo {
+  std::string_view id;
+  std::string_view family;
+  std::string_view layout;  // layout_id(layout_of(m))
+  uint32_t width = 0;       // children per node; 0 for brute
+  std::string_view order;
+  std::string_view state;
+  uint32_t state_bytes = 0;  // per-ray traversal state besides the current node
+  bool stackless = false;    // is_stackless(m)
+  std::string_view runs;
+};
+// Throws throw_unknown_method's Error for a value outside the table.
+MethodInfo method_info(Method m);
+std::string_view family_id(Family f);
+std::string_view child_order_id(ChildOrder o);
+std::string_view traversal_state_id(TraversalState s);
+std::string_view runs_id(Runs r);
+// The family a method belongs to, for grouping in reports (the Family column: family_id).
 std::string_view method_family(Method m);
 // "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo", "raycode-sib", "aila64",
 // "wide4", "wide8"; "none" for brute's.

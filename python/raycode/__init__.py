@@ -34,7 +34,17 @@ MAX_THREADS: int = _raycode.MAX_THREADS
 
 def method_family(method: str) -> str:
     """The family of a method: stack, naive, skip, raycode, trail, automaton or reference."""
+    # The Family column of the method table, as method_info(method)["family"].
     return _raycode.method_family(method)
+
+
+def method_info(method: str | None = None) -> dict:
+    """The columns of the method table (docs/methods.md): for one method id, a dict of family,
+    layout, width, order, state, state_bytes, stackless and runs; without one, a dict from every
+    method id (GPU-only ones included) to that dict."""
+    if method is not None:
+        return _raycode.method_info(method)
+    return {m: _raycode.method_info(m) for m in _raycode.all_method_ids()}
 
 
 def procedural_scenes() -> list[str]:
@@ -45,6 +55,6 @@ def procedural_scenes() -> list[str]:
 __all__ = [
     "Accel", "BUILDERS", "COUNTER_FIELDS", "HIT_DTYPE", "MAX_THREADS", "METHODS", "MISS", "MODES",
     "RAY_KINDS", "Scene", "ao_rays", "build", "default_view", "diffuse_rays", "dir_rays",
-    "generate_rays", "inside_rays", "method_family", "primary_rays", "procedural_scenes",
+    "generate_rays", "inside_rays", "method_family", "method_info", "primary_rays", "procedural_scenes",
     "shadow_rays",
 ]

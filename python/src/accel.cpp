@@ -194,6 +194,29 @@ void bind_accel(nb::module_& m) {
         return std::string(method_family(value_errors([&] { return parse_method(id); })));
       },
       nb::arg("method"));
+  m.def(
+      "method_info",
+      [](const std::string& id) {
+        const MethodInfo i = method_info(value_errors([&] { return parse_method(id); }));
+        nb::dict d;
+        d["family"] = std::string(i.family);
+        d["layout"] = std::string(i.layout);
+        d["width"] = i.width;
+        d["order"] = std::string(i.order);
+        d["state"] = std::string(i.state);
+        d["state_bytes"] = i.state_bytes;
+        d["stackless"] = i.stackless;
+        d["runs"] = std::string(i.runs);
+        return d;
+      },
+      nb::arg("method"),
+      "The columns of a method's row of the method table (docs/methods.md), as results.json's "
+      "method_info holds them.");
+  m.def("all_method_ids", [] {
+    std::vector<std::string> v;
+    for (Method mm : all_methods()) v.emplace_back(method_id(mm));
+    return v;
+  }, "Every method id of the table, brute first (GPU-only ones included).");
   m.attr("MAX_THREADS") = kMaxThreads;
   m.attr("TRACE_CHUNK") = kChunk;
 }

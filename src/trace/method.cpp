@@ -11,7 +11,7 @@ namespace raycode {
 namespace {
 
 constexpr std::array<std::pair<Method, std::string_view>, kMethodCount> kMethods = {{
-#define RAYCODE_METHOD_ROW(name, id, layout, runs) {Method::name, id},
+#define RAYCODE_METHOD_ROW(name, id, ...) {Method::name, id},
     RAYCODE_METHODS(RAYCODE_METHOD_ROW)
 #undef RAYCODE_METHOD_ROW
 }};
@@ -30,30 +30,54 @@ std::string_view method_id(Method m) {
   return "?";
 }
 
-std::string_view method_family(Method m) {
-  switch (m) {
-    case Method::Brute: return "reference";
-    case Method::StackDist:
-    case Method::StackAxis:
-    case Method::GpuStackAila: return "stack";
-    case Method::StackNaive:
-    case Method::StackRandom: return "naive";
-    case Method::SkipFixed:
-    case Method::SkipRandom: return "skip";
-    case Method::RaycodeAxis:
-    case Method::RaycodeGeo:
-    case Method::RaycodeSib: return "raycode";
-    case Method::RaycodeTrail:
-    case Method::DistTrail:
-    case Method::DistTrailShort: return "trail";
-    case Method::Hapala: return "automaton";
-    case Method::Wide4Stack:
-    case Method::Wide8Stack:
-    case Method::Wide4Raycode:
-    case Method::Wide8Raycode: return "wide";
+std::string_view family_id(Family f) {
+  switch (f) {
+    case Family::Reference: return "reference";
+    case Family::Stack: return "stack";
+    case Family::Naive: return "naive";
+    case Family::Skip: return "skip";
+    case Family::Raycode: return "raycode";
+    case Family::Trail: return "trail";
+    case Family::Automaton: return "automaton";
   }
-  throw_unknown_method(m);
+  return "?";
 }
+
+std::string_view child_order_id(ChildOrder o) {
+  switch (o) {
+    case ChildOrder::None: return "none";
+    case ChildOrder::Distance: return "distance";
+    case ChildOrder::Axis: return "axis";
+    case ChildOrder::Geometry: return "geometry";
+    case ChildOrder::Fixed: return "fixed";
+    case ChildOrder::Random: return "random";
+  }
+  return "?";
+}
+
+std::string_view traversal_state_id(TraversalState s) {
+  switch (s) {
+    case TraversalState::None: return "none";
+    case TraversalState::Stack: return "stack";
+    case TraversalState::ShortStack: return "short-stack";
+    case TraversalState::Trail: return "trail";
+    case TraversalState::ParentLinks: return "parent-links";
+    case TraversalState::SkipLinks: return "skip-links";
+  }
+  return "?";
+}
+
+std::string_view runs_id(Runs r) { return r == Runs::Both ? "both" : "gpu-only"; }
+
+MethodInfo method_info(Method m) {
+  if (!is_known(m)) throw_unknown_method(m);
+  const MethodRow row = method_row(m);
+  return {method_id(m),         family_id(row.family),         layout_id(row.layout),
+          row.width,            child_order_id(row.order),     traversal_state_id(row.state),
+          row.state_bytes,      is_stackless(m),               runs_id(row.runs)};
+}
+
+std::string_view method_family(Method m) { return method_info(m).family; }
 
 Method parse_method(std::string_view id) {
   for (const auto& [m, mid] : kMethods)

@@ -107,6 +107,35 @@ def test_build_statistics(scene, builder):
     assert (b.nodes, b.refs, b.sah_cost) == (a.nodes, a.refs, a.sah_cost)
 
 
+def test_method_info_is_the_method_table(accel):
+    info = raycode.method_info()
+    assert list(info)[0] == "brute" and set(raycode.METHODS) <= set(info)
+    assert "gpu-stack-aila" in info and info["gpu-stack-aila"]["runs"] == "gpu-only"
+    keys = {"family", "layout", "width", "order", "state", "state_bytes", "stackless", "runs"}
+    for m, d in info.items():
+        assert set(d) == keys, m
+        assert d == raycode.method_info(m)
+        assert d["family"] == raycode.method_family(m)
+        assert d["family"] in {"reference", "stack", "naive", "skip", "raycode", "trail",
+                               "automaton"}
+        assert d["order"] in {"none", "distance", "axis", "geometry", "fixed", "random"}
+        assert d["state"] in {"none", "stack", "short-stack", "trail", "parent-links",
+                              "skip-links"}
+        assert d["stackless"] == (d["state"] not in ("stack", "none"))
+        assert isinstance(d["width"], int) and isinstance(d["state_bytes"], int)
+        if m in raycode.METHODS[1:]:  # the node size follows the width (wide: 32 per child)
+            node = 32 if d["width"] == 2 else 32 * d["width"]
+            assert accel.layout_bytes[m] == node * accel.layout_nodes[m]
+    assert info["brute"] == {"family": "reference", "layout": "none", "width": 0,
+                             "order": "none", "state": "none", "state_bytes": 0,
+                             "stackless": False, "runs": "both"}
+    assert info["stack-dist"]["state_bytes"] == 64 * 8 + 4
+    assert info["wide8-stack"]["width"] == 8 and info["wide8-stack"]["family"] == "stack"
+    assert info["dist-trail-short"]["stackless"] and info["dist-trail-short"]["state"] == "short-stack"
+    with pytest.raises(ValueError, match="unknown method"):
+        raycode.method_info("no-such-method")
+
+
 def test_build_only_some_methods(scene, rays):
     # The methods of the layouts made: those of raycode-geo's node array, nothing else.
     a = raycode.build(scene, methods=["raycode-geo"])

@@ -87,6 +87,12 @@ struct DistTrailSlots {
 // few, so the climb and the re-test become rare (the figures are in bench/results).
 inline constexpr uint32_t kDistTrailShortSlots = 6;
 
+// Per-ray state besides the current node: the pending and stale registers and the depth;
+// dist-trail-short adds its slots (a sibling and its entry distance each).
+inline constexpr uint32_t kDistTrailStateBytes = uint32_t(2 * sizeof(uint64_t) + sizeof(uint32_t));
+inline constexpr uint32_t kDistTrailShortStateBytes =
+    uint32_t(kDistTrailStateBytes + sizeof(DistTrailSlots<kDistTrailShortSlots>));
+
 // node_visits: node records fetched: nodes made current (the same as stack-dist's visits),
 // re-tested siblings that miss, and on a climb the records read for their parent links (the
 // start's, when it was culled unfetched, and the ancestors strictly between);

@@ -19,6 +19,12 @@
 
 namespace raycode {
 
+// The automaton's state: how the current node was reached.
+enum class HapalaState : uint32_t { FromParent, FromSibling, FromChild };
+// Per-ray state besides the current node: the automaton's state and the first index of the
+// current sibling pair.
+inline constexpr uint32_t kHapalaStateBytes = uint32_t(sizeof(HapalaState) + sizeof(uint32_t));
+
 // Counters as in traverse_raycode: node_visits = nodes made current + parent records fetched,
 // parent_steps = climbs; the same guard (2 × node_count + 2 fetches after the root's).
 template <class HitKind, class CountKind, class LeafFn>
@@ -38,7 +44,7 @@ RAYCODE_HD void traverse_hapala(const RayCodeView rc, const BoxRay& ray, float t
     leaf(node->first(), node->count(), tmax);
     return;
   }
-  enum class State { FromParent, FromSibling, FromChild };
+  using State = HapalaState;
   State state = State::FromParent;
   uint32_t pair = node->first();  // first index of cur's sibling pair (kept from the descent)
   uint32_t cur = node->first_child(code);

@@ -16,6 +16,10 @@
 
 namespace raycode {
 
+// Per-ray state besides the current node: none. The next node follows from the current one, its
+// parent link and the ray's code (part of the ray, not of the traversal).
+inline constexpr uint32_t kRaycodeStateBytes = 0;
+
 // node_visits: nodes made current plus every parent record fetched in S (the parent's mask and
 // child index decide between climbing and the sibling; the parent index itself comes from the
 // link fields of the current pair, one cache line, not counted again); parent_steps: climbs;

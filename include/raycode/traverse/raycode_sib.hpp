@@ -24,6 +24,10 @@
 
 namespace raycode {
 
+// Per-ray state besides the current node: none, as raycode-geo (the parent links and the
+// parent's mask are in the nodes).
+inline constexpr uint32_t kRaycodeSibStateBytes = 0;
+
 // node_visits: every record fetched: the nodes made current, plus the P ^ 1 records of climbs
 // that go on past P (P a second child too); box_tests: one per node made current;
 // parent_steps: climbs, counted as raycode-geo counts them (one per second child left,

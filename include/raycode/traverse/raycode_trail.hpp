@@ -25,6 +25,8 @@ namespace raycode {
 
 // The trail has one bit per depth below the root: trees of at most kMaxDepth = 64 levels.
 static_assert(kMaxDepth <= 64, "the trail register holds one bit per level");
+// Per-ray state besides the current node: the trail register and the current depth.
+inline constexpr uint32_t kRaycodeTrailStateBytes = uint32_t(sizeof(uint64_t) + sizeof(uint32_t));
 
 // node_visits: nodes made current plus the ancestor records fetched on a climb; parent_steps:
 // levels climbed; box_tests: one per node made current. On a valid tree every node is made

@@ -13,6 +13,9 @@
 
 namespace raycode {
 
+// Per-ray state besides the current node: none, the skip links are in the nodes.
+inline constexpr uint32_t kSkipStateBytes = 0;
+
 // node_visits = box_tests: nodes made current. Every step moves forward (validate() checks
 // skip > k), so a valid layout takes at most node_count steps; the guard of 2 × node_count + 2
 // steps ends the walk on a corrupted one.

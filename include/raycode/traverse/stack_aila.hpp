@@ -50,6 +50,11 @@ RAYCODE_HD RAYCODE_FORCEINLINE int32_t aila_pop(const int32_t* stack, int32_t& s
   return stack[sp--];
 }
 
+// Per-ray state besides the current node word: kMaxDepth stack entries (the sentinel among
+// them), the stack pointer and the postponed leaf word.
+inline constexpr uint32_t kStackAilaStateBytes =
+    uint32_t(kMaxDepth * sizeof(int32_t) + 2 * sizeof(int32_t));
+
 // node_visits: inner nodes fetched (one 64-byte record each); box_tests: two per fetch.
 // The stack holds the sentinel and at most one entry per inner level: kMaxDepth entries.
 template <class HitKind, class CountKind, class LeafFn, class Vote = WarpVote>

@@ -13,6 +13,15 @@
 
 namespace raycode {
 
+// A pushed child and its entry distance (the farther child is resumed nearer-first).
+struct StackDistEntry {
+  uint32_t node;
+  float tnear;
+};
+// Per-ray state besides the current node: the stack of kMaxDepth entries and its pointer.
+inline constexpr uint32_t kStackDistStateBytes =
+    uint32_t(kMaxDepth * sizeof(StackDistEntry) + sizeof(uint32_t));
+
 // node_visits: nodes made current (root, descended and popped children).
 // box_tests: the root's test plus two per inner node visited. The record_* hooks are no-ops
 // unless the counters are Recording (the tests compare dist-trail's visit order with this one).
@@ -23,10 +32,7 @@ RAYCODE_HD void traverse_stack_dist(const Bvh32View bvh, const BoxRay& ray, floa
   ctr.box_test(bvh.nodes[0].box, ray, tmin, tmax);
   record_box_test(ctr, 0);
   if (!intersect_box(bvh.nodes[0].box, ray, tmin, tmax).hit) return;
-  struct Entry {
-    uint32_t node;
-    float tnear;
-  };
+  using Entry = StackDistEntry;
   Entry stack[kMaxDepth];
   uint32_t sp = 0;
   uint32_t cur = 0;

@@ -26,4 +26,8 @@ struct RandomOrder {
   }
 };
 
+// stack-random keeps its generator per ray beside the stack; stack-naive's order has no state.
+inline constexpr uint32_t kStackRandomStateBytes =
+    uint32_t(kStackOwnBoxStateBytes + sizeof(RandomOrder));
+
 }  // namespace raycode

@@ -13,6 +13,10 @@
 
 namespace raycode {
 
+// Per-ray state besides the current node: kMaxDepth second children and the stack pointer.
+inline constexpr uint32_t kStackOwnBoxStateBytes =
+    uint32_t(kMaxDepth * sizeof(uint32_t) + sizeof(uint32_t));
+
 // node_visits = box_tests: nodes made current (root, first children, popped second children).
 // The stack holds second children only, so kMaxDepth entries suffice (builders bound the depth).
 template <class HitKind, class Order, class CountKind, class LeafFn>

@@ -33,6 +33,17 @@ namespace raycode {
 // Ancestor levels whose state the stackless wide traversal keeps in registers.
 inline constexpr uint32_t kWideLevels = 8;
 
+// Per-ray state besides the current node, as traverse_wide_raycode declares it: of the current
+// node its mask, order word and bound (32 bits each), the N entry distances and the have_tn and
+// fresh flags; of the kWideLevels ancestors the masks (one 64-bit register: N bits a level), the
+// bounds (two 64-bit registers: 16 bits a level), and the dirty, held and depth words.
+template <uint32_t N>
+inline constexpr uint32_t kWideRaycodeStateBytes =
+    uint32_t(3 * sizeof(uint32_t) + N * sizeof(float) + 2 * sizeof(bool) + 3 * sizeof(uint64_t) +
+             3 * sizeof(uint32_t));
+static_assert(kWideLevels * 8 <= 64 && kWideLevels * 16 <= 128,
+              "the ancestors' masks and bounds fit the registers kWideRaycodeStateBytes counts");
+
 // A lower bound of an entry distance t >= 0 (or -0) in 16 bits: the upper half of its float
 // bits. Non-negative floats order as their bits do, so cutting the low half rounds toward zero:
 // wide_entry_bound_value(wide_entry_bound(t)) <= t, within 2^-7 relative.

@@ -30,6 +30,16 @@ RAYCODE_HD RAYCODE_FORCEINLINE void count_wide_box_tests(const WideNode<N>& n, u
   }
 }
 
+// A pushed child (node index or leaf word) and its entry distance.
+struct WideStackEntry {
+  uint32_t word;
+  float tnear;
+};
+// Per-ray state besides the current node: the stack of N − 1 entries per level, and its pointer.
+template <uint32_t N>
+inline constexpr uint32_t kWideStackStateBytes =
+    uint32_t(kMaxDepth * (N - 1) * sizeof(WideStackEntry) + sizeof(uint32_t));
+
 // node_visits: nodes whose child boxes were tested (the root and every inner child entered);
 // box_tests: the non-empty slots of each. The stack holds at most N − 1 entries per level.
 template <uint32_t N, class HitKind, class CountKind, class Boxes, class LeafFn>
@@ -37,10 +47,7 @@ RAYCODE_HD void traverse_wide_stack(const WideView<N> v, const Boxes& boxes, con
                                     float tmin, float& tmax, LeafFn&& leaf,
                                     Counters<CountKind>& ctr) {
   if (v.node_count == 0) return;
-  struct Entry {
-    uint32_t word;
-    float tnear;
-  };
+  using Entry = WideStackEntry;
   Entry stack[kMaxDepth * (N - 1)];
   uint32_t sp = 0;
   uint32_t word = 0;  // the root: an inner node
