@@ -26,7 +26,7 @@ Hit aila_host(const Accel& a, const Ray& ray, Counters<CountKind>& ctr) {
                                         ray.tmin,
                                         &hit,
                                         &ctr};
-  traverse_stack_aila<HitKind>(Accel::view(a.aila), make_box_ray(ray), ray.tmin, tmax, leaf, ctr,
+  traverse_stack_aila<HitKind>(Accel::view(a.nodes<Layout::Aila64>()), make_box_ray(ray), ray.tmin, tmax, leaf, ctr,
                                Vote{});
   return hit;
 }
@@ -61,25 +61,25 @@ TEST(Aila, LayoutHoldsTheTreesInnerNodesAndValidates) {
     uint32_t inner = 0;
     for (const BinaryNode& n : a.tree.nodes) inner += !n.is_leaf();
     const uint32_t expect = a.tree.empty() ? 0 : std::max(inner, 1u);  // a lone leaf: one node
-    EXPECT_EQ(a.aila.size(), expect) << ns.name;
-    EXPECT_NO_THROW(validate(a.aila, uint32_t(a.ref_tris.size()))) << ns.name;
-    EXPECT_EQ(a.layout_bytes(Method::GpuStackAila), 64u * a.aila.size()) << ns.name;
+    EXPECT_EQ(a.nodes<Layout::Aila64>().size(), expect) << ns.name;
+    EXPECT_NO_THROW(validate(a.nodes<Layout::Aila64>(), uint32_t(a.ref_tris.size()))) << ns.name;
+    EXPECT_EQ(a.layout_bytes(Method::GpuStackAila), 64u * a.nodes<Layout::Aila64>().size()) << ns.name;
     // Only the layouts asked for are built.
-    EXPECT_TRUE(a.bvh32.empty() || a.tree.empty()) << ns.name;
+    EXPECT_TRUE(a.nodes<Layout::Bvh32>().empty() || a.tree.empty()) << ns.name;
   }
 }
 
 TEST(Aila, ValidateRejectsABrokenLayout) {
   const Accel a = build_accel(make_procedural_scene("soup", 500), Builder::Sah,
                               {.methods = {Method::GpuStackAila}});
-  ASSERT_GT(a.aila.size(), 2u);
-  NodeArray<AilaNode> bad = a.aila;
+  ASSERT_GT(a.nodes<Layout::Aila64>().size(), 2u);
+  NodeArray<AilaNode> bad = a.nodes<Layout::Aila64>();
   bad[0].child[1] = 0;  // a cycle to the root
   EXPECT_THROW(validate(bad, uint32_t(a.ref_tris.size())), Error);
-  bad = a.aila;
+  bad = a.nodes<Layout::Aila64>();
   bad[0].pad[0] = 1;
   EXPECT_THROW(validate(bad, uint32_t(a.ref_tris.size())), Error);
-  bad = a.aila;
+  bad = a.nodes<Layout::Aila64>();
   for (AilaNode& n : bad)
     for (int32_t& c : n.child)
       if (c < 0) c = aila_leaf_word(uint32_t(a.ref_tris.size()), 1);  // past the references

@@ -56,22 +56,12 @@ TEST(BoxOutcome, EachCaseOnTheUnitBox) {
 template <Method M>
 Box3f layout_box(const Accel& a, uint32_t k) {
   constexpr Layout l = layout_of(M);
-  if constexpr (l == Layout::Bvh32)
-    return a.bvh32.at(k).box;
-  else if constexpr (l == Layout::SkipFixed)
-    return a.skip_fixed.at(k).box;
-  else if constexpr (l == Layout::SkipRandom)
-    return a.skip_random.at(k).box;
-  else if constexpr (l == Layout::RaycodeAxis)
-    return a.raycode_axis.at(k).box;
-  else if constexpr (l == Layout::RaycodeGeo)
-    return a.raycode_geo.at(k).box;
-  else if constexpr (l == Layout::RaycodeSib)
-    return a.raycode_sib.at(k).box;
-  else if constexpr (l == Layout::Wide4)
-    return a.wide4.at(k / 8).box(k % 8);  // the wide methods record node × 8 + slot
+  if constexpr (wide_width(M) != 0)
+    return a.nodes<l>().at(k / 8).box(k % 8);  // the wide methods record node × 8 + slot
+  else if constexpr (l != Layout::None && l != Layout::Aila64)
+    return a.nodes<l>().at(k).box;
   else
-    return a.wide8.at(k / 8).box(k % 8);
+    return Box3f{};  // brute has no nodes; gpu-stack-aila's hold two boxes (neither is asked)
 }
 
 struct Tally {
@@ -84,7 +74,7 @@ template <Method M>
 void check_outcomes(const Accel& accel, const std::vector<Ray>& rays, const std::string& ctx,
                     Tally& tally) {
   const TraceViews v = make_trace_views(accel);
-  std::vector<uint32_t> tested(8 * accel.bvh32.size() + 16);
+  std::vector<uint32_t> tested(8 * accel.nodes<Layout::Bvh32>().size() + 16);
   for (size_t i = 0; i < rays.size(); ++i) {
     Counters<Recording> ctr;
     ctr.tested = tested.data();

@@ -56,7 +56,7 @@ Walk walk(const TraceViews& v, const Ray& ray, const std::vector<uint32_t>& to_t
     float tmax = ray.tmax;
     TriangleLeaf<HitKind, Recording> leaf{v.ref_tris, v.ref_prims, v.ref_count,
                                           make_watertight_ray(ray), ray.tmin, &w.hit, &ctr};
-    traverse_dist_trail_slots<Slots, HitKind>(v.raycode_geo, make_box_ray(ray), ray.tmin, tmax,
+    traverse_dist_trail_slots<Slots, HitKind>(view<Layout::RaycodeGeo>(v.layouts), make_box_ray(ray), ray.tmin, tmax,
                                               leaf, ctr);
   }
   EXPECT_LE(ctr.visits, ctr.visit_capacity);
@@ -144,8 +144,8 @@ Accel hand_accel(const BinaryTree& t) {
   a.ref_tris = a.triangles;
   a.ref_prims = {0};
   a.stats = compute_tree_stats(t, a.triangles);
-  a.bvh32 = make_bvh32(t);
-  a.raycode_geo = make_raycode_layout(t, MaskPolicy::Geo);
+  a.nodes<Layout::Bvh32>() = make_bvh32(t);
+  a.nodes<Layout::RaycodeGeo>() = make_raycode_layout(t, MaskPolicy::Geo);
   return a;
 }
 
@@ -421,7 +421,7 @@ TEST(DistTrail, DeeperThanSixtyFourLevelsIsAClearError) {
   ASSERT_EQ(compute_tree_stats(t, std::vector<Triangle>(1)).depth, kMaxDepth + 1);
   EXPECT_THROW(validate(t, 1), Error);
   const Accel a = hand_accel(t);
-  EXPECT_THROW(validate(a.raycode_geo, 1), Error);
+  EXPECT_THROW(validate(a.nodes<Layout::RaycodeGeo>(), 1), Error);
   std::vector<Ray> rays = octant_rays();
   std::vector<Hit> hits(rays.size());
   for (Method m : all_methods()) {
@@ -442,15 +442,15 @@ TEST(DistTrail, DeeperThanSixtyFourLevelsIsAClearError) {
     for (uint32_t slots : kSlotCounts) {
       Counters<Counting> ctr;
       float tmax = INFINITY;
-      dist_trail<ClosestHit>(slots, Accel::view(a.raycode_geo), make_box_ray(r), tmax, NoHit{},
+      dist_trail<ClosestHit>(slots, Accel::view(a.nodes<Layout::RaycodeGeo>()), make_box_ray(r), tmax, NoHit{},
                              ctr);
-      EXPECT_LE(ctr.c.node_visits, 2 * a.raycode_geo.size() + 2);
+      EXPECT_LE(ctr.c.node_visits, 2 * a.nodes<Layout::RaycodeGeo>().size() + 2);
     }
     Counters<Counting> ctr;
     float tmax = INFINITY;
-    traverse_raycode_trail<ClosestHit>(Accel::view(a.raycode_geo), make_box_ray(r), 0.f, tmax,
+    traverse_raycode_trail<ClosestHit>(Accel::view(a.nodes<Layout::RaycodeGeo>()), make_box_ray(r), 0.f, tmax,
                                        NoHit{}, ctr);
-    EXPECT_LE(ctr.c.node_visits, 2 * a.raycode_geo.size() + 2);
+    EXPECT_LE(ctr.c.node_visits, 2 * a.nodes<Layout::RaycodeGeo>().size() + 2);
   }
 }
 

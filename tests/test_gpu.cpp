@@ -111,7 +111,7 @@ TEST(Gpu, BadMethodFailsAsOnCpu) {
   EXPECT_NE(cpu.find("unknown method"), std::string::npos) << cpu;
   EXPECT_EQ(message([&] { gpu_trace(accel, rays, hits, unknown); }), cpu);
   EXPECT_THROW((void)accel.layout_nodes(unknown.method), Error);
-  accel.skip_fixed.clear();
+  accel.nodes<Layout::SkipFixed>().clear();
   const TraceOptions skip{.method = Method::SkipFixed};
   const std::string cpu_skip = message([&] { trace(accel, rays, hits, skip); });
   EXPECT_NE(cpu_skip.find("'skip-fixed' is unavailable"), std::string::npos) << cpu_skip;

@@ -140,9 +140,9 @@ TEST(RayCodeSibLayout, IsTheGeoLayoutWithParentMasksOnEveryBuilder) {
       const std::string ctx = ns.name + "/" + std::string(builder_id(b));
       const SibLayout sib = sib_layout(acc.tree);
       const GeoLayout geo = geo_layout(acc.tree);
-      ASSERT_EQ(acc.raycode_sib.size(), acc.raycode_geo.size()) << ctx;
+      ASSERT_EQ(acc.nodes<Layout::RaycodeSib>().size(), acc.nodes<Layout::RaycodeGeo>().size()) << ctx;
       ASSERT_EQ(sib.nodes.size(), geo.nodes.size()) << ctx;
-      EXPECT_TRUE(acc.raycode_sib_unavailable.empty()) << ctx;
+      EXPECT_TRUE(acc.layouts[Layout::RaycodeSib].unavailable.empty()) << ctx;
       EXPECT_EQ(acc.layout_bytes(Method::RaycodeSib), 32u * geo.nodes.size()) << ctx;
       EXPECT_EQ(sib.tree_node, geo.tree_node) << ctx;  // the same numbering
       if (sib.nodes.empty()) continue;
@@ -176,7 +176,7 @@ TEST(RayCodeSibLayout, IsTheGeoLayoutWithParentMasksOnEveryBuilder) {
 TEST(RayCodeSibLayout, ValidateCatchesCorruption) {
   const Accel acc = build_accel(make_procedural_scene("soup", 2000), Builder::Sah);
   const uint32_t refs = uint32_t(acc.ref_tris.size());
-  const NodeArray<RayCodeSibNode>& good = acc.raycode_sib;
+  const NodeArray<RayCodeSibNode>& good = acc.nodes<Layout::RaycodeSib>();
   ASSERT_GT(good.size(), 8u);
   EXPECT_NO_THROW(validate(good, refs));
   const auto first_inner = uint32_t(std::find_if(good.begin() + kFirstPairIndex, good.end(),
@@ -274,8 +274,8 @@ TEST(RayCodeSibLayout, PastItsLimitsOnlyRaycodeSibIsUnavailable) {
   big.refs.assign(9000000, 0);
   big.nodes.resize(1);
   big.nodes[0] = {{{0, 0, 0}, {1, 1, 1}}, {0, 0}, 0, 1, -1};
-  acc.raycode_sib = make_raycode_sib_layout(big, nullptr, &acc.raycode_sib_unavailable);
-  ASSERT_TRUE(acc.raycode_sib.empty());
+  acc.nodes<Layout::RaycodeSib>() = make_raycode_sib_layout(big, nullptr, &acc.layouts[Layout::RaycodeSib].unavailable);
+  ASSERT_TRUE(acc.nodes<Layout::RaycodeSib>().empty());
   try {
     check_method(acc, Method::RaycodeSib);
     ADD_FAILURE() << "raycode-sib reported available";
@@ -304,7 +304,7 @@ TEST(RayCodeSibTraversal, RaycodeGeoAndRaycodeSibTestTheSameBoxes) {
     for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
       const Accel acc = build_accel(ns.scene, b);
       const TraceViews v = make_trace_views(acc);
-      const size_t n = acc.raycode_geo.size();
+      const size_t n = acc.nodes<Layout::RaycodeGeo>().size();
       const std::string ctx = ns.name + "/" + std::string(builder_id(b));
       for (size_t i = 0; i < rays.size(); ++i) {
         Hit hg, hs;

@@ -195,8 +195,8 @@ TEST(StacklessLayouts, ConversionsKeepTheTreeOnEveryBuilder) {
       const std::string ctx = ns.name + "/" + std::string(builder_id(b));
       const size_t n = acc.tree.nodes.size();
       const size_t padded = n > 1 ? n + 1 : n;  // the ray-code layout's padding node
-      ASSERT_EQ(acc.skip_fixed.size(), n) << ctx;
-      ASSERT_EQ(acc.raycode_geo.size(), padded) << ctx;
+      ASSERT_EQ(acc.nodes<Layout::SkipFixed>().size(), n) << ctx;
+      ASSERT_EQ(acc.nodes<Layout::RaycodeGeo>().size(), padded) << ctx;
       EXPECT_EQ(acc.layout_nodes(Method::RaycodeAxis), padded) << ctx;
       EXPECT_EQ(acc.layout_nodes(Method::Hapala), padded) << ctx;
       EXPECT_EQ(acc.layout_nodes(Method::SkipRandom), n) << ctx;
@@ -284,9 +284,9 @@ TEST(StacklessLayouts, OnlyTheLayoutsOfTheMethodsAskedForAreBuilt) {
   BuildOptions o;
   o.methods = {Method::DistTrail, Method::RaycodeTrail};  // both traverse the geo layout
   const Accel geo = build_accel(scene, Builder::Sah, o);
-  EXPECT_EQ(geo.raycode_geo.size(), all.raycode_geo.size());
-  EXPECT_TRUE(geo.bvh32.empty() && geo.skip_fixed.empty() && geo.skip_random.empty());
-  EXPECT_TRUE(geo.raycode_axis.empty() && geo.raycode_sib.empty() && geo.triangles.empty());
+  EXPECT_EQ(geo.nodes<Layout::RaycodeGeo>().size(), all.nodes<Layout::RaycodeGeo>().size());
+  EXPECT_TRUE(geo.nodes<Layout::Bvh32>().empty() && geo.nodes<Layout::SkipFixed>().empty() && geo.nodes<Layout::SkipRandom>().empty());
+  EXPECT_TRUE(geo.nodes<Layout::RaycodeAxis>().empty() && geo.nodes<Layout::RaycodeSib>().empty() && geo.triangles.empty());
   EXPECT_EQ(geo.stats.nodes, all.stats.nodes);
   // The methods asked for trace as on the full accel; the others are unavailable, by name.
   const std::vector<Ray> rays = primary_rays(default_camera(scene.bounds()), 24, 16);
@@ -316,7 +316,7 @@ TEST(StacklessLayouts, OnlyTheLayoutsOfTheMethodsAskedForAreBuilt) {
   o.methods = {Method::Brute};
   const Accel brute = build_accel(scene, Builder::Sah, o);
   EXPECT_EQ(brute.triangles.size(), scene.triangles.size());
-  EXPECT_TRUE(brute.bvh32.empty() && brute.raycode_geo.empty());
+  EXPECT_TRUE(brute.nodes<Layout::Bvh32>().empty() && brute.nodes<Layout::RaycodeGeo>().empty());
   EXPECT_NO_THROW(trace(brute, rays, b, {.method = Method::Brute}));
 }
 
@@ -346,10 +346,10 @@ TEST(StacklessLayouts, LimitsAreCheckedWithAClearError) {
 TEST(StacklessLayouts, ValidateCatchesCorruption) {
   const Accel acc = build_accel(make_procedural_scene("soup", 2000), Builder::Sah);
   const uint32_t refs = uint32_t(acc.ref_tris.size());
-  const NodeArray<RayCodeNode>& good = acc.raycode_axis;
+  const NodeArray<RayCodeNode>& good = acc.nodes<Layout::RaycodeAxis>();
   ASSERT_GT(good.size(), 8u);
   EXPECT_NO_THROW(validate(good, refs, MaskPolicy::Axis));
-  EXPECT_NO_THROW(validate(acc.raycode_geo, refs, MaskPolicy::Geo));
+  EXPECT_NO_THROW(validate(acc.nodes<Layout::RaycodeGeo>(), refs, MaskPolicy::Geo));
   // A parent index that names another node.
   for (uint32_t k : {2u, 3u, uint32_t(good.size() - 1)}) {  // node 1 is the padding node
     NodeArray<RayCodeNode> bad = good;
@@ -373,7 +373,7 @@ TEST(StacklessLayouts, ValidateCatchesCorruption) {
     NodeArray<RayCodeNode> bad = good;
     bad[inner].link ^= 1u << (24 + bit);
     EXPECT_THROW(validate(bad, refs, MaskPolicy::Axis), Error) << "bit " << bit;
-    NodeArray<RayCodeNode> badgeo = acc.raycode_geo;
+    NodeArray<RayCodeNode> badgeo = acc.nodes<Layout::RaycodeGeo>();
     badgeo[inner].link ^= 1u << (24 + bit);
     EXPECT_THROW(validate(badgeo, refs, MaskPolicy::Geo), Error) << "bit " << bit;
   }
@@ -391,7 +391,7 @@ TEST(StacklessLayouts, ValidateCatchesCorruption) {
     EXPECT_THROW(validate(bad, refs), Error);
   }
   // Skip layout: a skip index one off, a leaf turned into an inner node.
-  const NodeArray<SkipNode>& skip = acc.skip_fixed;
+  const NodeArray<SkipNode>& skip = acc.nodes<Layout::SkipFixed>();
   EXPECT_NO_THROW(validate(skip, refs));
   for (int delta : {-1, 1}) {
     NodeArray<SkipNode> bad = skip;
@@ -486,7 +486,7 @@ TEST(StacklessTraversal, CountersAreConsistent) {
   trace(acc, rays, hits, {.method = Method::SkipFixed, .threads = 1}, &skip);
   trace(acc, rays, hits, {.method = Method::StackNaive, .threads = 1}, &naive);
   trace(acc, rays, hits, {.method = Method::RaycodeTrail, .threads = 1}, &trail);
-  const uint32_t n = uint32_t(acc.raycode_axis.size());
+  const uint32_t n = uint32_t(acc.nodes<Layout::RaycodeAxis>().size());
   for (size_t i = 0; i < rays.size(); ++i) {
     // Same boxes; hapala fetches no parent after a near child, so it never fetches more.
     EXPECT_EQ(axis[i].box_tests, hap[i].box_tests);

@@ -21,9 +21,9 @@ constexpr Method kWideMethods[] = {Method::Wide4Stack, Method::Wide8Stack, Metho
 template <uint32_t N>
 const NodeArray<WideNode<N>>& nodes_of(const Accel& a) {
   if constexpr (N == 4) {
-    return a.wide4;
+    return a.nodes<Layout::Wide4>();
   } else {
-    return a.wide8;
+    return a.nodes<Layout::Wide8>();
   }
 }
 
@@ -45,18 +45,18 @@ TEST(Wide, LayoutsAreValidAndNodesFullOnEveryScene) {
       const std::string ctx = name + "/" + std::string(builder_id(b));
       const Accel a = build_accel(scene, b);  // validates both wide layouts
       if (a.tree.empty()) {
-        EXPECT_TRUE(a.wide4.empty() && a.wide8.empty() && a.wide_blocks.empty()) << ctx;
+        EXPECT_TRUE(a.nodes<Layout::Wide4>().empty() && a.nodes<Layout::Wide8>().empty() && a.nodes<Layout::WideBlocks>().empty()) << ctx;
         continue;
       }
-      ASSERT_FALSE(a.wide8.empty()) << ctx;
+      ASSERT_FALSE(a.nodes<Layout::Wide8>().empty()) << ctx;
       expect_full_nodes<4>(a, ctx);
       expect_full_nodes<8>(a, ctx);
       // Each wide node but the root is an inner node of the tree.
-      EXPECT_LE(a.wide4.size(), a.stats.nodes - a.stats.leaves + 1) << ctx;
-      EXPECT_LE(a.wide8.size(), a.stats.nodes - a.stats.leaves + 1) << ctx;
+      EXPECT_LE(a.nodes<Layout::Wide4>().size(), a.stats.nodes - a.stats.leaves + 1) << ctx;
+      EXPECT_LE(a.nodes<Layout::Wide8>().size(), a.stats.nodes - a.stats.leaves + 1) << ctx;
       // Each prim of the scene is in some block (a leaf's duplicates of one prim are merged).
       std::vector<uint8_t> seen(scene.triangles.size(), 0);
-      for (const WideTriangles4& blk : a.wide_blocks)
+      for (const WideTriangles4& blk : a.nodes<Layout::WideBlocks>())
         for (uint32_t p : blk.prim)
           if (p != kWideNoPrim) seen.at(p) = 1;
       for (uint32_t r : a.tree.refs) EXPECT_TRUE(seen[r]) << ctx << ": prim " << r << " lost";
@@ -69,10 +69,10 @@ TEST(Wide, SmallSubtreesBecomeOneLeafBlock) {
   const Accel a = build_accel(scene, Builder::Sah);
   // Leaves hold about 2 references in the binary tree; merged subtrees fill the blocks better.
   uint64_t lanes = 0;
-  for (const WideTriangles4& blk : a.wide_blocks)
+  for (const WideTriangles4& blk : a.nodes<Layout::WideBlocks>())
     for (uint32_t p : blk.prim) lanes += p != kWideNoPrim;
-  EXPECT_GT(double(lanes) / double(a.wide_blocks.size()), 2.5);
-  EXPECT_LT(a.wide_blocks.size(), a.stats.leaves);
+  EXPECT_GT(double(lanes) / double(a.nodes<Layout::WideBlocks>().size()), 2.5);
+  EXPECT_LT(a.nodes<Layout::WideBlocks>().size(), a.stats.leaves);
 }
 
 // The order of each octant is raycode-geo's order of the binary subtree: for octant c and its
@@ -82,7 +82,7 @@ TEST(Wide, OppositeOctantsVisitInOppositeOrder) {
   const Scene scene = load_scene("proc:atrium:3000");
   const Accel a = build_accel(scene, Builder::Sah);
   uint64_t nodes = 0, reversed = 0;
-  for (const WideNode8& n : a.wide8) {
+  for (const WideNode8& n : a.nodes<Layout::Wide8>()) {
     if (n.child_count < 2) continue;
     ++nodes;
     bool all = true;
@@ -99,14 +99,14 @@ TEST(Wide, ValidateRejectsCorruptLayouts) {
   const Scene scene = load_scene("proc:atrium:2000");
   const Accel a = build_accel(scene, Builder::Sah);
   const uint32_t refs = uint32_t(a.ref_tris.size());
-  ASSERT_GT(a.wide8.size(), 4u);
+  ASSERT_GT(a.nodes<Layout::Wide8>().size(), 4u);
   const auto rejects = [&](auto edit, const char* what) {
-    NodeArray<WideNode8> nodes = a.wide8;
-    NodeArray<WideTriangles4> blocks = a.wide_blocks;
+    NodeArray<WideNode8> nodes = a.nodes<Layout::Wide8>();
+    NodeArray<WideTriangles4> blocks = a.nodes<Layout::WideBlocks>();
     edit(nodes, blocks);
     EXPECT_THROW(validate(nodes, blocks, refs), Error) << what;
   };
-  EXPECT_NO_THROW(validate(a.wide8, a.wide_blocks, refs));
+  EXPECT_NO_THROW(validate(a.nodes<Layout::Wide8>(), a.nodes<Layout::WideBlocks>(), refs));
   rejects([](auto& n, auto&) { n[2].parent ^= 8u; }, "wrong parent link");
   rejects([](auto& n, auto&) { n[1].parent ^= 1u; }, "wrong slot in parent");
   rejects([](auto& n, auto&) { n[0].order[0] = n[0].order[1] = 0; }, "order not a permutation");
@@ -182,7 +182,7 @@ template <uint32_t N, uint32_t Levels, class HitKind>
 std::vector<Hit> trace_with_levels(const Accel& a, const std::vector<Ray>& rays,
                                    std::vector<RayCounters>& counters) {
   const TraceViews v = make_trace_views(a);
-  const WideView<N>& wv = wide_view<N>(v);
+  const WideView<N> wv = view<N == 4 ? Layout::Wide4 : Layout::Wide8>(v.layouts);
   std::vector<Hit> hits(rays.size());
   counters.assign(rays.size(), {});
   for (size_t i = 0; i < rays.size(); ++i) {
@@ -219,7 +219,7 @@ TEST(Wide, LevelsThatLeaveTheRegistersAreResumedExactly) {
   const Scene scene = load_scene("proc:atrium:6000");
   for (Builder b : {Builder::Sah, Builder::Sbvh}) {
     const Accel a = build_accel(scene, b);
-    ASSERT_GE(wide_depth(a.wide8), 4u);
+    ASSERT_GE(wide_depth(a.nodes<Layout::Wide8>()), 4u);
     const std::vector<Ray> rays = test::test_rays(scene, 4000);
     const std::vector<Hit> brute = test::brute_hits(a, rays);
     std::vector<RayCounters> c8, c1, c2;
@@ -279,9 +279,9 @@ TEST(Wide, CountersAreConsistent) {
 TEST(Wide, MemoryPerTriangleIsReported) {
   const Scene scene = load_scene("proc:atrium:4000");
   const Accel a = build_accel(scene, Builder::Sah);
-  EXPECT_EQ(a.layout_bytes(Method::Wide8Raycode), a.wide8.size() * sizeof(WideNode8));
-  EXPECT_EQ(a.layout_bytes(Method::Wide4Stack), a.wide4.size() * sizeof(WideNode4));
-  EXPECT_EQ(a.triangle_bytes(Method::Wide8Stack), a.wide_blocks.size() * sizeof(WideTriangles4));
+  EXPECT_EQ(a.layout_bytes(Method::Wide8Raycode), a.nodes<Layout::Wide8>().size() * sizeof(WideNode8));
+  EXPECT_EQ(a.layout_bytes(Method::Wide4Stack), a.nodes<Layout::Wide4>().size() * sizeof(WideNode4));
+  EXPECT_EQ(a.triangle_bytes(Method::Wide8Stack), a.nodes<Layout::WideBlocks>().size() * sizeof(WideTriangles4));
   EXPECT_EQ(node_bytes(Layout::Wide8), 256u);
   EXPECT_EQ(node_bytes(Layout::Wide4), 128u);
 }

@@ -73,16 +73,16 @@ inline std::vector<Ray> octant_rays() {
 // Bvh32 index → BinaryTree node, by walking both in parallel (make_bvh32 puts child[0] at
 // index and child[1] at index + 1).
 inline std::vector<uint32_t> bvh32_tree_nodes(const Accel& a) {
-  std::vector<uint32_t> map(a.bvh32.size(), 0);
-  if (a.bvh32.empty()) return map;
+  std::vector<uint32_t> map(a.nodes<Layout::Bvh32>().size(), 0);
+  if (a.nodes<Layout::Bvh32>().empty()) return map;
   std::vector<std::pair<uint32_t, uint32_t>> todo{{0, 0}};
   while (!todo.empty()) {
     const auto [k, t] = todo.back();
     todo.pop_back();
     map[k] = t;
-    if (a.bvh32[k].is_leaf()) continue;
-    todo.push_back({a.bvh32[k].index, a.tree.nodes[t].child[0]});
-    todo.push_back({a.bvh32[k].index + 1, a.tree.nodes[t].child[1]});
+    if (a.nodes<Layout::Bvh32>()[k].is_leaf()) continue;
+    todo.push_back({a.nodes<Layout::Bvh32>()[k].index, a.tree.nodes[t].child[0]});
+    todo.push_back({a.nodes<Layout::Bvh32>()[k].index + 1, a.tree.nodes[t].child[1]});
   }
   return map;
 }

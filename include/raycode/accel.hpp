@@ -3,6 +3,7 @@
 // of the methods asked for). Host only.
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "raycode/core/node_array.hpp"
@@ -11,13 +12,8 @@
 #include "raycode/build/sah.hpp"
 #include "raycode/build/sbvh.hpp"
 #include "raycode/geom/triangle.hpp"
-#include "raycode/layout/aila_node.hpp"
 #include "raycode/layout/binary_tree.hpp"
-#include "raycode/layout/bvh32.hpp"
-#include "raycode/layout/raycode_node.hpp"
-#include "raycode/layout/raycode_sib_node.hpp"
-#include "raycode/layout/skip_node.hpp"
-#include "raycode/layout/wide_node.hpp"
+#include "raycode/layout/layout_table.hpp"
 #include "raycode/method.hpp"
 #include "raycode/scene.hpp"
 
@@ -44,46 +40,81 @@ struct Accel {
   std::vector<Triangle> triangles;  // the scene's triangles, load order (brute; else empty)
   std::vector<Triangle> ref_tris;   // the triangle of each reference, in refs order
   std::vector<uint32_t> ref_prims;  // the prim id of each reference
-  NodeArray<Bvh32Node> bvh32;     // stack-* methods
-  NodeArray<SkipNode> skip_fixed, skip_random;        // skip-fixed, skip-random
-  NodeArray<RayCodeNode> raycode_axis, raycode_geo;   // raycode-axis (and hapala), raycode-geo
-  NodeArray<RayCodeSibNode> raycode_sib;              // raycode-sib; empty past its limits:
-  std::string raycode_sib_unavailable;                // then why (check_method reports it)
-  NodeArray<AilaNode> aila;                           // gpu-stack-aila; empty past its limits:
-  std::string aila_unavailable;                       // then why
-  NodeArray<WideNode4> wide4;                         // wide4-*
-  NodeArray<WideNode8> wide8;                         // wide8-*
-  NodeArray<WideTriangles4> wide_blocks;              // the leaves of both; empty past their
-  std::string wide_unavailable;                       // limits: then why
-  double wide_ms = 0;  // making the leaf blocks and the wide layouts asked for (the collapse)
+  // Every layout of the table (layout/layout_table.hpp), those asked for made: layouts[l]. A
+  // layout past its limits is left empty, with the reason in layouts[l].unavailable.
+  LayoutStores layouts;
 
-  Bvh32View bvh32_view() const { return {bvh32.data(), static_cast<uint32_t>(bvh32.size())}; }
-  static SkipView view(const NodeArray<SkipNode>& v) {
-    return {v.data(), static_cast<uint32_t>(v.size())};
+  // The nodes of layout L (empty when it was not made); the non-const one makes an empty array
+  // to be filled when there is none (tests assemble accels by hand).
+  template <Layout L>
+  const NodeArray<LayoutNode<L>>& nodes() const {
+    return stored_nodes<L>(layouts[L]);
   }
-  static RayCodeView view(const NodeArray<RayCodeNode>& v) {
-    return {v.data(), static_cast<uint32_t>(v.size())};
+  template <Layout L>
+  NodeArray<LayoutNode<L>>& nodes() {
+    return stored_nodes<L>(layouts[L]);
   }
-  static RayCodeSibView view(const NodeArray<RayCodeSibNode>& v) {
-    return {v.data(), static_cast<uint32_t>(v.size())};
+  // Every layout's host nodes, as trace_ray sees them (make_trace_views adds the rest).
+  LayoutViews host_views() const {
+    LayoutViews v;
+    for_each_layout([&](auto tag) {
+      const auto& n = nodes<decltype(tag)::value>();
+      v[decltype(tag)::value] = {n.data(), static_cast<uint32_t>(n.size())};
+    });
+    return v;
   }
-  static AilaView view(const NodeArray<AilaNode>& v) {
-    return {v.data(), static_cast<uint32_t>(v.size())};
+  // The typed view of layout L over the host nodes.
+  template <Layout L>
+  typename LayoutTraits<L>::View view() const {
+    return raycode::view<L>(host_views());
+  }
+  // The view of a node array of one of the flat layouts (nodes and count), e.g. one made in a
+  // test with make_raycode_layout.
+  template <class Node>
+  static auto view(const NodeArray<Node>& v) {
+    return flat_view_of<Node>{v.data(), static_cast<uint32_t>(v.size())};
   }
   // Nodes and bytes of the node layout a method traverses (layout_of(m); not counting
   // triangles; node_bytes(layout_of(m)) each). Throws Error for an unknown method.
   uint64_t layout_nodes(Method m) const;
   uint64_t layout_bytes(Method m) const;
-  // Bytes of the triangle data method m reads: the load-order triangles for brute, the leaf blocks
-  // for the wide methods, the per-reference triangles and prim ids for the others.
+  // Bytes of the triangle data method m reads: the load-order triangles for brute, the layout its
+  // layout is made from for those made from one (the wide methods' leaf blocks), the
+  // per-reference triangles and prim ids for the others.
   uint64_t triangle_bytes(Method m) const;
+  // Milliseconds spent making and checking the layout method m traverses and the one it is made
+  // from (the wide methods: the leaf blocks and the collapse).
+  double layout_ms(Method m) const;
+
+ private:
+  // The view type of the first flat layout whose node type is Node.
+  template <class Node>
+  struct FlatView;
+  template <class Node>
+  using flat_view_of = typename FlatView<Node>::type;
+};
+
+// Finds the first row of the table whose node type is Node and whose view is {nodes, count}.
+template <class Node>
+struct Accel::FlatView {
+  static constexpr Layout find() {
+    Layout found = Layout::None;
+    for_each_layout([&](auto tag) {
+      using T = LayoutTraits<decltype(tag)::value>;
+      if constexpr (std::is_same_v<typename T::Node, Node> &&
+                    std::is_aggregate_v<typename T::View> &&
+                    sizeof(typename T::View) == sizeof(NodeSpan))
+        if (found == Layout::None) found = decltype(tag)::value;
+    });
+    return found;
+  }
+  static_assert(find() != Layout::None, "no flat layout has this node type");
+  using type = typename LayoutTraits<find()>::View;
 };
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options = {});
 
-// Bytes of one node of layout l: 64 for Aila64, 128 for Wide4, 256 for Wide8, 32 for the others
-// (0 for Layout::None).
-uint32_t node_bytes(Layout l);
+// node_bytes(Layout): raycode/layout/layouts.hpp (sizeof the layout's node type).
 
 // What trace() and gpu_trace() check before anything else, so that both devices fail alike
 // (each names its device: a GpuOnly method on Device::Cpu is Error "method 'gpu-stack-aila' runs
@@ -94,16 +125,12 @@ uint32_t node_bytes(Layout l);
 // for brute on an accel without its load-order triangles, and for every method but brute on a tree
 // of more than kMaxDepth (64) levels by stats.depth.
 // raycode-sib on an accel whose tree is past that layout's limits names the limit
-// (raycode_sib_unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
+// (layouts[Layout::RaycodeSib].unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
 // limit of 8388608 (23-bit first reference)".
-// The same holds for gpu-stack-aila past its limits (aila_unavailable) and the wide methods past
-// theirs (wide_unavailable).
+// The same holds for every layout past its limits, or past those of the layout it is made from
+// (the wide layouts' leaf blocks): "method 'X' is unavailable: <layouts[l].unavailable>".
 void check_method(const Accel& accel, Method m, Device device = Device::Cpu);
 
-// Convert a build tree to the 32-byte standard layout (children adjacent: the converter
-// places them so); throws Error on a malformed tree.
-NodeArray<Bvh32Node> make_bvh32(const BinaryTree& tree);
-// Checks a Bvh32 layout (indices in range, each node reached once, boxes nested); throws Error.
-void validate(const NodeArray<Bvh32Node>& nodes, uint32_t ref_count);
+// make_bvh32 and validate(NodeArray<Bvh32Node>): raycode/layout/bvh32_layout.hpp.
 
 }  // namespace raycode

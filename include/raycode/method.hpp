@@ -41,8 +41,8 @@ std::string_view traversal_state_id(TraversalState s);
 std::string_view runs_id(Runs r);
 // The family a method belongs to, for grouping in reports (the Family column: family_id).
 std::string_view method_family(Method m);
-// "bvh32", "skip-fixed", "skip-random", "raycode-axis", "raycode-geo", "raycode-sib", "aila64",
-// "wide4", "wide8"; "none" for brute's.
+// The id of a layout (the RAYCODE_LAYOUTS table, layout/layout_id.hpp): "bvh32", "skip-fixed",
+// ..., "wide8"; "none" for brute's, "?" for a value outside the table.
 std::string_view layout_id(Layout l);
 // Throws Error "method 'gpu-stack-aila' runs on the GPU only (--device gpu)" unless m runs on d.
 void check_runs_on(Method m, Device d);

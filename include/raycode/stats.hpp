@@ -44,7 +44,7 @@ struct RunStats {
   uint64_t nodes = 0, bytes = 0, refs = 0;  // nodes and bytes of the method's layout
   uint64_t triangle_bytes = 0;  // bytes of the triangle data it reads (Accel::triangle_bytes)
   std::string isa;              // the wide methods' instruction set (WideIsa); empty for others
-  std::optional<double> collapse_ms;  // the wide methods: Accel::wide_ms
+  std::optional<double> collapse_ms;  // the wide methods: Accel::layout_ms (blocks + collapse)
   double sah_cost = 0;
   std::optional<double> epo;
   std::optional<CounterSummary> counters;

@@ -71,16 +71,10 @@ template <class Place = HostArrays>
 TraceViews make_trace_views(const Accel& a, uint64_t seed = 1, Place&& place = {}) {
   auto count = [](const auto& array) { return static_cast<uint32_t>(array.size()); };
   TraceViews v;
-  v.bvh32 = {place(a.bvh32), count(a.bvh32)};
-  v.skip_fixed = {place(a.skip_fixed), count(a.skip_fixed)};
-  v.skip_random = {place(a.skip_random), count(a.skip_random)};
-  v.raycode_axis = {place(a.raycode_axis), count(a.raycode_axis)};
-  v.raycode_geo = {place(a.raycode_geo), count(a.raycode_geo)};
-  v.raycode_sib = {place(a.raycode_sib), count(a.raycode_sib)};
-  v.aila = {place(a.aila), count(a.aila)};
-  const WideTriangles4* blocks = place(a.wide_blocks);  // one copy for both wide layouts
-  v.wide4 = {place(a.wide4), count(a.wide4), blocks, count(a.wide_blocks)};
-  v.wide8 = {place(a.wide8), count(a.wide8), blocks, count(a.wide_blocks)};
+  for_each_layout([&](auto tag) {
+    const auto& nodes = a.template nodes<decltype(tag)::value>();
+    v.layouts[decltype(tag)::value] = {place(nodes), count(nodes)};  // each array once
+  });
   v.ref_tris = place(a.ref_tris);
   v.ref_prims = place(a.ref_prims);
   v.ref_count = count(a.ref_tris);

@@ -169,7 +169,8 @@ void bind_accel(nb::module_& m) {
           },
           nb::arg("method"), "Bytes of the layout the method traverses (triangles not counted).")
       .def_prop_ro(
-          "raycode_sib_unavailable", [](const Accel& a) { return a.raycode_sib_unavailable; },
+          "raycode_sib_unavailable",
+          [](const Accel& a) { return a.layouts[Layout::RaycodeSib].unavailable; },
           "Why raycode-sib is missing from a tree past its limits, else empty.");
   m.def("build", &build, nb::arg("scene"), nb::arg("builder") = "sah", nb::arg("threads") = 0,
         nb::arg("methods") = nb::none(), nb::arg("epo") = false,

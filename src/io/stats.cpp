@@ -72,7 +72,7 @@ RunStats accel_run_stats(const Accel& a, Method m, bool with_epo) {
   s.triangle_bytes = a.triangle_bytes(m);
   if (wide_width(m) != 0) {
     s.isa = std::string(wide_isa_id(best_wide_isa()));
-    s.collapse_ms = a.wide_ms;
+    s.collapse_ms = a.layout_ms(m);
   }
   s.refs = a.stats.refs;
   s.sah_cost = a.stats.sah_cost;

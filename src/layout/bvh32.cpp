@@ -1,6 +1,6 @@
 #include <fmt/format.h>
 
-#include "raycode/accel.hpp"
+#include "raycode/layout/bvh32_layout.hpp"
 #include "raycode/core/error.hpp"
 #include "layout/checked_walk.hpp"
 #include "layout/sibling_pairs.hpp"

@@ -89,21 +89,7 @@ void throw_unknown_method(Method m) {
   throw Error(fmt::format("unknown method {} (valid: 0..{})", static_cast<int>(m), kMethodCount - 1));
 }
 
-std::string_view layout_id(Layout l) {
-  switch (l) {
-    case Layout::None: return "none";
-    case Layout::Bvh32: return "bvh32";
-    case Layout::SkipFixed: return "skip-fixed";
-    case Layout::SkipRandom: return "skip-random";
-    case Layout::RaycodeAxis: return "raycode-axis";
-    case Layout::RaycodeGeo: return "raycode-geo";
-    case Layout::RaycodeSib: return "raycode-sib";
-    case Layout::Aila64: return "aila64";
-    case Layout::Wide4: return "wide4";
-    case Layout::Wide8: return "wide8";
-  }
-  return "?";
-}
+std::string_view layout_id(Layout l) { return layout_name(l); }
 
 std::vector<Method> all_methods() {
   std::vector<Method> v;

@@ -165,11 +165,11 @@ std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> ray
                                     std::span<const Hit> hits, uint32_t threads) {
   if (hits.size() != rays.size()) throw Error("oracle: hits and rays differ in length");
   check_thread_count(threads);
-  if (accel.bvh32.empty() && !accel.tree.empty())
+  if (accel.nodes<Layout::Bvh32>().empty() && !accel.tree.empty())
     throw Error(
         "oracle: the accel has no bvh32 layout (build it with stack-dist among its methods)");
   std::vector<uint32_t> out(rays.size(), 0);
-  const Bvh32View bvh = accel.bvh32_view();
+  const Bvh32View bvh = accel.view<Layout::Bvh32>();
   parallel_over(rays.size(), threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       if (ray_problem(rays[i])) continue;

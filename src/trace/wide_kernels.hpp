@@ -12,17 +12,19 @@ namespace raycode {
 using WideRunFn = void (*)(const TraceViews& v, const Ray* rays, Hit* hits, RayCounters* counters,
                            size_t n);
 
+// The position of a wide method (wide_width != 0) among the wide methods, in table order; for
+// any other m, the number of wide methods before it.
+constexpr uint32_t wide_method_index(Method m) {
+  uint32_t i = 0;
+  for (uint32_t k = 0; k < uint32_t(m) && k < kMethodCount; ++k) i += wide_width(Method(k)) != 0;
+  return i;
+}
+inline constexpr uint32_t kWideMethodCount = wide_method_index(Method(kMethodCount));
+
 // fn[wide method][any-hit][counting]; the methods in table order (wide_method_index).
 struct WideKernels {
-  WideRunFn fn[4][2][2];
+  WideRunFn fn[kWideMethodCount][2][2];
 };
-
-RAYCODE_HD constexpr uint32_t wide_method_index(Method m) {
-  return m == Method::Wide4Stack     ? 0
-         : m == Method::Wide8Stack   ? 1
-         : m == Method::Wide4Raycode ? 2
-                                     : 3;
-}
 
 // The table of each ISA; nullptr where this build has no code for it (not an x86-64 build).
 const WideKernels* wide_kernels_scalar();

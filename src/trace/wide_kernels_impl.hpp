@@ -33,10 +33,11 @@ void fill_wide_kernels(WideKernels& k) {
 template <class Ops>
 WideKernels make_wide_kernels() {
   WideKernels k{};
-  fill_wide_kernels<Method::Wide4Stack, Ops>(k);
-  fill_wide_kernels<Method::Wide8Stack, Ops>(k);
-  fill_wide_kernels<Method::Wide4Raycode, Ops>(k);
-  fill_wide_kernels<Method::Wide8Raycode, Ops>(k);
+  // Every wide method of the table.
+#define RAYCODE_WIDE_KERNELS(name, ...) \
+  if constexpr (wide_width(Method::name) != 0) fill_wide_kernels<Method::name, Ops>(k);
+  RAYCODE_METHODS(RAYCODE_WIDE_KERNELS)
+#undef RAYCODE_WIDE_KERNELS
   return k;
 }
 

@@ -8,6 +8,7 @@
 #include "raycode/core/node_array.hpp"
 #include "raycode/layout/aila_node.hpp"
 #include "raycode/layout/binary_tree.hpp"
+#include "raycode/layout/layout_build.hpp"
 
 namespace raycode {
 
@@ -28,5 +29,14 @@ NodeArray<AilaNode> make_aila_layout(const BinaryTree& tree,
 // leaf counts 0..kMaxLeafRefs (0 only for the empty box of a lone root leaf) and ranges inside
 // [0, ref_count), depth <= kMaxDepth, zero padding. Throws Error.
 void validate(const NodeArray<AilaNode>& nodes, uint32_t ref_count);
+
+// Past its limits gpu-stack-aila's layout is left out, not the whole accel.
+template <>
+struct LayoutBuild<Layout::Aila64> : NodeArrayStore<AilaNode> {
+  static Stored build(const LayoutInput& in, std::string* unavailable) {
+    return make_aila_layout(in.tree, nullptr, unavailable);
+  }
+  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+};
 
 }  // namespace raycode

@@ -7,6 +7,7 @@
 
 #include "raycode/core/box.hpp"
 #include "raycode/core/hd.hpp"
+#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 
@@ -55,5 +56,9 @@ struct AilaView {
   const AilaNode* nodes = nullptr;
   uint32_t node_count = 0;
 };
+
+// The layout table's row Aila64 (layout_id.hpp).
+template <>
+struct LayoutTraits<Layout::Aila64> : FlatLayoutTraits<Layout::Aila64, AilaNode, AilaView> {};
 
 }  // namespace raycode

@@ -3,6 +3,7 @@
 
 #include "raycode/core/box.hpp"
 #include "raycode/layout/limits.hpp"
+#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 
@@ -29,5 +30,9 @@ struct Bvh32View {
   const Bvh32Node* nodes = nullptr;
   uint32_t node_count = 0;
 };
+
+// The layout table's row Bvh32 (layout_id.hpp).
+template <>
+struct LayoutTraits<Layout::Bvh32> : FlatLayoutTraits<Layout::Bvh32, Bvh32Node, Bvh32View> {};
 
 }  // namespace raycode

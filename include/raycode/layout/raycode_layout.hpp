@@ -2,6 +2,7 @@
 // The ray-code layout (docs/layouts.md) made from a build tree, its two mask policies, and
 // its check. Host only; the node itself is layout/raycode_node.hpp.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "raycode/core/node_array.hpp"
@@ -9,6 +10,7 @@
 #include "raycode/core/box.hpp"
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/raycode_node.hpp"
+#include "raycode/layout/layout_build.hpp"
 
 namespace raycode {
 
@@ -66,5 +68,24 @@ void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count);
 // The same, and every inner node's mask is what `policy` gives: for Axis one of 0xAA, 0xCC,
 // 0xF0; for Geo exactly raycode_geo_mask of its children's boxes.
 void validate(const NodeArray<RayCodeNode>& nodes, uint32_t ref_count, MaskPolicy policy);
+
+template <>
+struct LayoutBuild<Layout::RaycodeAxis> : NodeArrayStore<RayCodeNode> {
+  static Stored build(const LayoutInput& in, std::string*) {
+    return make_raycode_layout(in.tree, MaskPolicy::Axis);
+  }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count, MaskPolicy::Axis);
+  }
+};
+template <>
+struct LayoutBuild<Layout::RaycodeGeo> : NodeArrayStore<RayCodeNode> {
+  static Stored build(const LayoutInput& in, std::string*) {
+    return make_raycode_layout(in.tree, MaskPolicy::Geo);
+  }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count, MaskPolicy::Geo);
+  }
+};
 
 }  // namespace raycode

@@ -4,6 +4,7 @@
 #include "raycode/core/box.hpp"
 #include "raycode/core/dcheck.hpp"
 #include "raycode/layout/limits.hpp"
+#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 
@@ -79,5 +80,14 @@ struct RayCodeView {
   const RayCodeNode* nodes = nullptr;
   uint32_t node_count = 0;
 };
+
+// The layout table's rows RaycodeAxis and RaycodeGeo (layout_id.hpp): one node type, two mask
+// policies.
+template <>
+struct LayoutTraits<Layout::RaycodeAxis>
+    : FlatLayoutTraits<Layout::RaycodeAxis, RayCodeNode, RayCodeView> {};
+template <>
+struct LayoutTraits<Layout::RaycodeGeo>
+    : FlatLayoutTraits<Layout::RaycodeGeo, RayCodeNode, RayCodeView> {};
 
 }  // namespace raycode

@@ -8,6 +8,7 @@
 #include "raycode/core/node_array.hpp"
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/raycode_sib_node.hpp"
+#include "raycode/layout/layout_build.hpp"
 
 namespace raycode {
 
@@ -36,5 +37,14 @@ NodeArray<RayCodeSibNode> make_raycode_sib_layout(const BinaryTree& tree,
 // ranges inside [0, ref_count), child boxes inside their parent, depth <= kMaxDepth, the limits
 // above, and every inner node's mask is raycode_geo_mask of its children's boxes. Throws Error.
 void validate(const NodeArray<RayCodeSibNode>& nodes, uint32_t ref_count);
+
+// Past its (narrower) limits raycode-sib is left out, not the whole accel.
+template <>
+struct LayoutBuild<Layout::RaycodeSib> : NodeArrayStore<RayCodeSibNode> {
+  static Stored build(const LayoutInput& in, std::string* unavailable) {
+    return make_raycode_sib_layout(in.tree, nullptr, unavailable);
+  }
+  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+};
 
 }  // namespace raycode

@@ -5,6 +5,7 @@
 #include "raycode/core/dcheck.hpp"
 #include "raycode/layout/limits.hpp"
 #include "raycode/layout/raycode_node.hpp"
+#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 
@@ -68,5 +69,10 @@ struct RayCodeSibView {
   const RayCodeSibNode* nodes = nullptr;
   uint32_t node_count = 0;
 };
+
+// The layout table's row RaycodeSib (layout_id.hpp).
+template <>
+struct LayoutTraits<Layout::RaycodeSib>
+    : FlatLayoutTraits<Layout::RaycodeSib, RayCodeSibNode, RayCodeSibView> {};
 
 }  // namespace raycode

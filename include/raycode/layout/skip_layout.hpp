@@ -2,12 +2,14 @@
 // The threaded (skip-pointer) layout of Thrane & Simonsen (2005) made from a build tree, and
 // its check. Host only; the node itself is layout/skip_node.hpp.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "raycode/core/node_array.hpp"
 
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/skip_node.hpp"
+#include "raycode/layout/layout_build.hpp"
 
 namespace raycode {
 
@@ -33,5 +35,20 @@ NodeArray<SkipNode> make_skip_layout(const BinaryTree& tree, SkipOrder order,
 // root's subtree is the whole array), leaf ranges inside [0, ref_count), leaf sizes in
 // 1..kMaxLeafRefs, child boxes inside their parent, depth <= kMaxDepth. Throws Error.
 void validate(const NodeArray<SkipNode>& nodes, uint32_t ref_count);
+
+template <>
+struct LayoutBuild<Layout::SkipFixed> : NodeArrayStore<SkipNode> {
+  static Stored build(const LayoutInput& in, std::string*) {
+    return make_skip_layout(in.tree, SkipOrder::Fixed);
+  }
+  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+};
+template <>
+struct LayoutBuild<Layout::SkipRandom> : NodeArrayStore<SkipNode> {
+  static Stored build(const LayoutInput& in, std::string*) {
+    return make_skip_layout(in.tree, SkipOrder::Random, kSkipRandomSeed);
+  }
+  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+};
 
 }  // namespace raycode

@@ -2,6 +2,7 @@
 #include <cstdint>
 
 #include "raycode/core/box.hpp"
+#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 
@@ -27,5 +28,12 @@ struct SkipView {
   const SkipNode* nodes = nullptr;
   uint32_t node_count = 0;
 };
+
+// The layout table's rows SkipFixed and SkipRandom (layout_id.hpp): one node type, two orders.
+template <>
+struct LayoutTraits<Layout::SkipFixed> : FlatLayoutTraits<Layout::SkipFixed, SkipNode, SkipView> {};
+template <>
+struct LayoutTraits<Layout::SkipRandom>
+    : FlatLayoutTraits<Layout::SkipRandom, SkipNode, SkipView> {};
 
 }  // namespace raycode

@@ -10,6 +10,7 @@
 #include "raycode/geom/triangle.hpp"
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/wide_node.hpp"
+#include "raycode/layout/layout_build.hpp"
 
 namespace raycode {
 
@@ -50,5 +51,37 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
 template <uint32_t N>
 void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles4> blocks,
               uint32_t ref_count);
+
+// The blocks are kept with their per-tree-node runs until both wide layouts are made from them
+// (finish drops the runs); past the blocks' limits both wide layouts are left out, not the
+// whole accel. The blocks are checked with each wide layout (its validate).
+template <>
+struct LayoutBuild<Layout::WideBlocks> {
+  using Stored = WideLeaves;
+  static NodeArray<WideTriangles4>& nodes(Stored& s) { return s.blocks; }
+  static const NodeArray<WideTriangles4>& nodes(const Stored& s) { return s.blocks; }
+  static Stored build(const LayoutInput& in, std::string* unavailable) {
+    return make_wide_leaves(in.tree, in.ref_tris, in.ref_prims, unavailable);
+  }
+  static void validate(const Stored&, const LayoutInput&) {}
+  static void finish(Stored& s) {
+    s.first_block = {};
+    s.block_count = {};
+  }
+};
+template <Layout L, uint32_t N>
+struct WideLayoutBuild : NodeArrayStore<WideNode<N>> {
+  using Stored = NodeArray<WideNode<N>>;
+  static Stored build(const LayoutInput& in, const WideLeaves& from) {
+    return make_wide_layout<N>(in.tree, from);
+  }
+  static void validate(const Stored& n, const LayoutInput& in, const WideLeaves& from) {
+    raycode::validate(n, std::span<const WideTriangles4>(from.blocks), in.ref_count);
+  }
+};
+template <>
+struct LayoutBuild<Layout::Wide4> : WideLayoutBuild<Layout::Wide4, 4> {};
+template <>
+struct LayoutBuild<Layout::Wide8> : WideLayoutBuild<Layout::Wide8, 8> {};
 
 }  // namespace raycode

@@ -11,6 +11,7 @@
 #include "raycode/core/box.hpp"
 #include "raycode/core/hd.hpp"
 #include "raycode/geom/triangle.hpp"
+#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 
@@ -133,5 +134,32 @@ struct WideView {
   const WideTriangles4* blocks = nullptr;
   uint32_t block_count = 0;
 };
+
+// The leaf blocks of both wide layouts, as a view of their own.
+struct WideBlocksView {
+  const WideTriangles4* nodes = nullptr;
+  uint32_t node_count = 0;
+};
+
+// The layout table's rows WideBlocks, Wide4 and Wide8 (layout_id.hpp): a wide view holds its
+// nodes and the blocks (the row it is made from).
+template <>
+struct LayoutTraits<Layout::WideBlocks>
+    : FlatLayoutTraits<Layout::WideBlocks, WideTriangles4, WideBlocksView> {};
+template <Layout L, uint32_t N>
+struct WideLayoutTraits {
+  using Node = WideNode<N>;
+  using View = WideView<N>;
+  static constexpr uint32_t width = N;
+  RAYCODE_HD static constexpr View view(const LayoutViews& v) {
+    return {static_cast<const Node*>(v[L].nodes), v[L].count,
+            static_cast<const WideTriangles4*>(v[Layout::WideBlocks].nodes),
+            v[Layout::WideBlocks].count};
+  }
+};
+template <>
+struct LayoutTraits<Layout::Wide4> : WideLayoutTraits<Layout::Wide4, 4> {};
+template <>
+struct LayoutTraits<Layout::Wide8> : WideLayoutTraits<Layout::Wide8, 8> {};
 
 }  // namespace raycode

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "raycode/core/hd.hpp"
+#include "raycode/layout/layout_id.hpp"
 // The per-ray state bytes of the StateBytes column, each derived in its traversal's header.
 #include "raycode/traverse/dist_trail.hpp"
 #include "raycode/traverse/hapala.hpp"
@@ -87,15 +88,6 @@ enum class Method {
 #define RAYCODE_METHOD_COUNT(...) +1
 inline constexpr uint32_t kMethodCount = 0 RAYCODE_METHODS(RAYCODE_METHOD_COUNT);
 #undef RAYCODE_METHOD_COUNT
-
-// The node arrays of an accel; each method traverses one (brute none).
-enum class Layout : uint32_t {
-  None, Bvh32, SkipFixed, SkipRandom, RaycodeAxis, RaycodeGeo,
-  RaycodeSib,  // raycode-sib: RayCodeSibNode (layout/raycode_sib_node.hpp)
-  Aila64,      // gpu-stack-aila: AilaNode, both child boxes in 64 bytes (layout/aila_node.hpp)
-  Wide4,       // wide4-*: WideNode<4>, 128 bytes, and the leaf blocks (layout/wide_node.hpp)
-  Wide8,       // wide8-*: WideNode<8>, 256 bytes, and the same leaf blocks
-};
 
 // Where a method can run (the Runs column), and the devices a tracer asks about.
 enum class Runs : uint32_t { Both, GpuOnly };

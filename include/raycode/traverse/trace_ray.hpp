@@ -7,11 +7,7 @@
 #include "raycode/geom/ray.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/traverse/triangle_leaf.hpp"
-#include "raycode/layout/aila_node.hpp"
-#include "raycode/layout/bvh32.hpp"
-#include "raycode/layout/raycode_node.hpp"
-#include "raycode/layout/raycode_sib_node.hpp"
-#include "raycode/layout/skip_node.hpp"
+#include "raycode/layout/layouts.hpp"
 #include "raycode/traverse/method_id.hpp"
 #include "raycode/traverse/brute.hpp"
 #include "raycode/traverse/dist_trail.hpp"
@@ -34,13 +30,7 @@ namespace raycode {
 
 // Device-copyable pointers to everything a method may need.
 struct TraceViews {
-  Bvh32View bvh32;
-  SkipView skip_fixed, skip_random;
-  RayCodeView raycode_axis, raycode_geo;
-  RayCodeSibView raycode_sib;
-  AilaView aila;  // gpu-stack-aila
-  WideView<4> wide4;  // wide4-*
-  WideView<8> wide8;  // wide8-* (the same leaf blocks)
+  LayoutViews layouts;                  // every layout's nodes: view<L>(layouts) (layouts.hpp)
   const Triangle* ref_tris = nullptr;   // per reference
   const uint32_t* ref_prims = nullptr;  // per reference
   uint32_t ref_count = 0;               // entries of ref_tris and ref_prims
@@ -48,15 +38,6 @@ struct TraceViews {
   uint32_t triangle_count = 0;
   uint64_t seed = 1;                    // stack-random
 };
-
-template <uint32_t N>
-RAYCODE_HD inline const WideView<N>& wide_view(const TraceViews& v) {
-  if constexpr (N == 4) {
-    return v.wide4;
-  } else {
-    return v.wide8;
-  }
-}
 
 // Ops: the SIMD operations of the wide methods (traverse/wide_ops.hpp); the scalar ones unless
 // the CPU tracer's per-ISA code passes its own (src/trace/wide_kernels.hpp).
@@ -68,13 +49,13 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
   float tmax = ray.tmax;
   if constexpr (wide_width(M) != 0) {
     constexpr uint32_t N = wide_width(M);
-    const WideView<N>& wv = wide_view<N>(v);
+    const WideView<N> wv = view<layout_of(M)>(v.layouts);
     const WatertightRay wr = make_watertight_ray(ray);
     WideTriangleLeaf<HitKind, CountKind, typename Ops::Triangles> leaf{
         wv.blocks, wv.block_count, typename Ops::Triangles(wr), wr, ray.tmin, &hit, &ctr};
     const BoxRay br = make_box_ray(ray);
     const typename Ops::template Boxes<N> boxes(br);
-    if constexpr (M == Method::Wide4Stack || M == Method::Wide8Stack)
+    if constexpr (method_row(M).state == TraversalState::Stack)
       traverse_wide_stack<N, HitKind>(wv, boxes, br, ray.tmin, tmax, leaf, ctr);
     else
       traverse_wide_raycode<N, HitKind>(wv, boxes, br, ray.tmin, tmax, leaf, ctr);
@@ -85,37 +66,38 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
                                         by_ref ? v.ref_count : v.triangle_count,
                                         make_watertight_ray(ray), ray.tmin, &hit, &ctr};
   const BoxRay br = make_box_ray(ray);
+  [[maybe_unused]] const auto nodes = view<layout_of(M)>(v.layouts);  // the layout M traverses
   if constexpr (M == Method::Brute) {
     traverse_brute<HitKind>(v.triangle_count, tmax, leaf, ctr);
   } else if constexpr (M == Method::StackDist) {
-    traverse_stack_dist<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr);
+    traverse_stack_dist<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::StackAxis) {
-    traverse_stack_own_box<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, AxisOrder{});
+    traverse_stack_own_box<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr, AxisOrder{});
   } else if constexpr (M == Method::StackNaive) {
-    traverse_stack_own_box<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr, FixedOrder{});
+    traverse_stack_own_box<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr, FixedOrder{});
   } else if constexpr (M == Method::StackRandom) {
-    traverse_stack_own_box<HitKind>(v.bvh32, br, ray.tmin, tmax, leaf, ctr,
+    traverse_stack_own_box<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr,
                                     RandomOrder(v.seed, ray_index));
   } else if constexpr (M == Method::SkipFixed) {
-    traverse_skip<HitKind>(v.skip_fixed, br, ray.tmin, tmax, leaf, ctr);
+    traverse_skip<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::SkipRandom) {
-    traverse_skip<HitKind>(v.skip_random, br, ray.tmin, tmax, leaf, ctr);
+    traverse_skip<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::RaycodeAxis) {
-    traverse_raycode<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
+    traverse_raycode<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::RaycodeGeo) {
-    traverse_raycode<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+    traverse_raycode<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::RaycodeTrail) {
-    traverse_raycode_trail<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+    traverse_raycode_trail<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::DistTrail) {
-    traverse_dist_trail<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+    traverse_dist_trail<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::DistTrailShort) {
-    traverse_dist_trail_short<HitKind>(v.raycode_geo, br, ray.tmin, tmax, leaf, ctr);
+    traverse_dist_trail_short<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::RaycodeSib) {
-    traverse_raycode_sib<HitKind>(v.raycode_sib, br, ray.tmin, tmax, leaf, ctr);
+    traverse_raycode_sib<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::Hapala) {
-    traverse_hapala<HitKind>(v.raycode_axis, br, ray.tmin, tmax, leaf, ctr);
+    traverse_hapala<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (M == Method::GpuStackAila) {
-    traverse_stack_aila<HitKind>(v.aila, br, ray.tmin, tmax, leaf, ctr);
+    traverse_stack_aila<HitKind>(nodes, br, ray.tmin, tmax, leaf, ctr);
   } else if constexpr (wide_width(M) != 0) {
     // traced above
   } else {
