@@ -128,9 +128,8 @@ double best_seconds(uint32_t repeats, const std::function<void()>& f, const std:
 
 nlohmann::json method_info_json(Method m) {
   const MethodInfo i = method_info(m);
-  return {{"family", i.family},   {"layout", i.layout},
-          {"width", i.width},     {"order", i.order},
-          {"state", i.state},     {"state_bytes", i.state_bytes},
+  return {{"family", i.family},       {"layout", i.layout}, {"width", i.width},
+          {"order", i.order},         {"state", i.state},   {"state_bytes", i.state_bytes},
           {"stackless", i.stackless}, {"runs", i.runs}};
 }
 

@@ -26,8 +26,8 @@ Hit aila_host(const Accel& a, const Ray& ray, Counters<CountKind>& ctr) {
                                         ray.tmin,
                                         &hit,
                                         &ctr};
-  traverse_stack_aila<HitKind>(Accel::view(a.nodes<Layout::Aila64>()), make_box_ray(ray), ray.tmin, tmax, leaf, ctr,
-                               Vote{});
+  traverse_stack_aila<HitKind>(Accel::view(a.nodes<Layout::Aila64>()), make_box_ray(ray), ray.tmin,
+                               tmax, leaf, ctr, Vote{});
   return hit;
 }
 
@@ -63,7 +63,8 @@ TEST(Aila, LayoutHoldsTheTreesInnerNodesAndValidates) {
     const uint32_t expect = a.tree.empty() ? 0 : std::max(inner, 1u);  // a lone leaf: one node
     EXPECT_EQ(a.nodes<Layout::Aila64>().size(), expect) << ns.name;
     EXPECT_NO_THROW(validate(a.nodes<Layout::Aila64>(), uint32_t(a.ref_tris.size()))) << ns.name;
-    EXPECT_EQ(a.layout_bytes(Method::GpuStackAila), 64u * a.nodes<Layout::Aila64>().size()) << ns.name;
+    EXPECT_EQ(a.layout_bytes(Method::GpuStackAila), 64u * a.nodes<Layout::Aila64>().size())
+        << ns.name;
     // Only the layouts asked for are built.
     EXPECT_TRUE(a.nodes<Layout::Bvh32>().empty() || a.tree.empty()) << ns.name;
   }

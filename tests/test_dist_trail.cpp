@@ -56,8 +56,8 @@ Walk walk(const TraceViews& v, const Ray& ray, const std::vector<uint32_t>& to_t
     float tmax = ray.tmax;
     TriangleLeaf<HitKind, Recording> leaf{v.ref_tris, v.ref_prims, v.ref_count,
                                           make_watertight_ray(ray), ray.tmin, &w.hit, &ctr};
-    traverse_dist_trail_slots<Slots, HitKind>(view<Layout::RaycodeGeo>(v.layouts), make_box_ray(ray), ray.tmin, tmax,
-                                              leaf, ctr);
+    traverse_dist_trail_slots<Slots, HitKind>(view<Layout::RaycodeGeo>(v.layouts),
+                                              make_box_ray(ray), ray.tmin, tmax, leaf, ctr);
   }
   EXPECT_LE(ctr.visits, ctr.visit_capacity);
   EXPECT_LE(ctr.size, ctr.capacity);
@@ -442,14 +442,14 @@ TEST(DistTrail, DeeperThanSixtyFourLevelsIsAClearError) {
     for (uint32_t slots : kSlotCounts) {
       Counters<Counting> ctr;
       float tmax = INFINITY;
-      dist_trail<ClosestHit>(slots, Accel::view(a.nodes<Layout::RaycodeGeo>()), make_box_ray(r), tmax, NoHit{},
-                             ctr);
+      dist_trail<ClosestHit>(slots, Accel::view(a.nodes<Layout::RaycodeGeo>()), make_box_ray(r),
+                             tmax, NoHit{}, ctr);
       EXPECT_LE(ctr.c.node_visits, 2 * a.nodes<Layout::RaycodeGeo>().size() + 2);
     }
     Counters<Counting> ctr;
     float tmax = INFINITY;
-    traverse_raycode_trail<ClosestHit>(Accel::view(a.nodes<Layout::RaycodeGeo>()), make_box_ray(r), 0.f, tmax,
-                                       NoHit{}, ctr);
+    traverse_raycode_trail<ClosestHit>(Accel::view(a.nodes<Layout::RaycodeGeo>()), make_box_ray(r),
+                                       0.f, tmax, NoHit{}, ctr);
     EXPECT_LE(ctr.c.node_visits, 2 * a.nodes<Layout::RaycodeGeo>().size() + 2);
   }
 }

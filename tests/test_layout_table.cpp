@@ -60,12 +60,14 @@ TEST(LayoutTable, OnlyTheLayoutsAskedForAndTheirFromAreMade) {
   EXPECT_EQ(w.nodes, a.nodes<Layout::Wide4>().data());
   EXPECT_EQ(w.blocks, a.nodes<Layout::WideBlocks>().data());
   EXPECT_EQ(w.block_count, a.nodes<Layout::WideBlocks>().size());
-  EXPECT_EQ(Accel::view(a.nodes<Layout::SkipRandom>()).node_count, a.nodes<Layout::SkipRandom>().size());
+  EXPECT_EQ(Accel::view(a.nodes<Layout::SkipRandom>()).node_count,
+            a.nodes<Layout::SkipRandom>().size());
   try {
     check_method(a, Method::Wide8Stack);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()), "method 'wide8-stack' is unavailable: the accel has no wide8 layout");
+    EXPECT_EQ(std::string(e.what()),
+              "method 'wide8-stack' is unavailable: the accel has no wide8 layout");
   }
 }
 

@@ -12,7 +12,7 @@
 namespace raycode {
 namespace {
 
-const std::set<std::string> kFamilies = {"reference", "stack", "naive", "skip",
+const std::set<std::string> kFamilies = {"reference", "stack", "naive",    "skip",
                                          "raycode",   "trail", "automaton"};
 const std::set<std::string> kOrders = {"none", "distance", "axis", "geometry", "fixed", "random"};
 const std::set<std::string> kStates = {"none",  "stack",        "short-stack",
@@ -81,15 +81,16 @@ TEST(MethodTable, StackMethodsAreNotStackless) {
 // The figures of docs/methods.md, each derived from its traversal header's declarations.
 TEST(MethodTable, StateBytesAsDocumented) {
   const std::pair<Method, uint32_t> expect[] = {
-      {Method::Brute, 0},         {Method::StackDist, 516},      {Method::StackAxis, 260},
-      {Method::StackNaive, 260},  {Method::StackRandom, 268},    {Method::SkipFixed, 0},
-      {Method::SkipRandom, 0},    {Method::RaycodeAxis, 0},      {Method::RaycodeGeo, 0},
-      {Method::Hapala, 8},        {Method::RaycodeSib, 0},       {Method::RaycodeTrail, 12},
-      {Method::DistTrail, 20},    {Method::DistTrailShort, 68},  {Method::GpuStackAila, 264},
-      {Method::Wide4Stack, 1540}, {Method::Wide8Stack, 3588},    {Method::Wide4Raycode, 66},
+      {Method::Brute, 0},         {Method::StackDist, 516},     {Method::StackAxis, 260},
+      {Method::StackNaive, 260},  {Method::StackRandom, 268},   {Method::SkipFixed, 0},
+      {Method::SkipRandom, 0},    {Method::RaycodeAxis, 0},     {Method::RaycodeGeo, 0},
+      {Method::Hapala, 8},        {Method::RaycodeSib, 0},      {Method::RaycodeTrail, 12},
+      {Method::DistTrail, 20},    {Method::DistTrailShort, 68}, {Method::GpuStackAila, 264},
+      {Method::Wide4Stack, 1540}, {Method::Wide8Stack, 3588},   {Method::Wide4Raycode, 66},
       {Method::Wide8Raycode, 82}};
   ASSERT_EQ(std::size(expect), kMethodCount);
-  for (const auto& [m, bytes] : expect) EXPECT_EQ(method_info(m).state_bytes, bytes) << method_id(m);
+  for (const auto& [m, bytes] : expect)
+    EXPECT_EQ(method_info(m).state_bytes, bytes) << method_id(m);
 }
 
 TEST(MethodTable, FamiliesOfTheContract) {
@@ -110,9 +111,8 @@ TEST(MethodTable, UnknownValueIsTheOneError) {
     (void)method_info(bad);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "unknown method " + std::to_string(kMethodCount) + " (valid: 0.." +
-                  std::to_string(kMethodCount - 1) + ")");
+    EXPECT_EQ(std::string(e.what()), "unknown method " + std::to_string(kMethodCount) +
+                                         " (valid: 0.." + std::to_string(kMethodCount - 1) + ")");
   }
   EXPECT_THROW((void)method_family(bad), Error);
 }

@@ -140,7 +140,8 @@ TEST(RayCodeSibLayout, IsTheGeoLayoutWithParentMasksOnEveryBuilder) {
       const std::string ctx = ns.name + "/" + std::string(builder_id(b));
       const SibLayout sib = sib_layout(acc.tree);
       const GeoLayout geo = geo_layout(acc.tree);
-      ASSERT_EQ(acc.nodes<Layout::RaycodeSib>().size(), acc.nodes<Layout::RaycodeGeo>().size()) << ctx;
+      ASSERT_EQ(acc.nodes<Layout::RaycodeSib>().size(), acc.nodes<Layout::RaycodeGeo>().size())
+          << ctx;
       ASSERT_EQ(sib.nodes.size(), geo.nodes.size()) << ctx;
       EXPECT_TRUE(acc.layouts[Layout::RaycodeSib].unavailable.empty()) << ctx;
       EXPECT_EQ(acc.layout_bytes(Method::RaycodeSib), 32u * geo.nodes.size()) << ctx;
@@ -274,7 +275,8 @@ TEST(RayCodeSibLayout, PastItsLimitsOnlyRaycodeSibIsUnavailable) {
   big.refs.assign(9000000, 0);
   big.nodes.resize(1);
   big.nodes[0] = {{{0, 0, 0}, {1, 1, 1}}, {0, 0}, 0, 1, -1};
-  acc.nodes<Layout::RaycodeSib>() = make_raycode_sib_layout(big, nullptr, &acc.layouts[Layout::RaycodeSib].unavailable);
+  acc.nodes<Layout::RaycodeSib>() =
+      make_raycode_sib_layout(big, nullptr, &acc.layouts[Layout::RaycodeSib].unavailable);
   ASSERT_TRUE(acc.nodes<Layout::RaycodeSib>().empty());
   try {
     check_method(acc, Method::RaycodeSib);

@@ -285,8 +285,10 @@ TEST(StacklessLayouts, OnlyTheLayoutsOfTheMethodsAskedForAreBuilt) {
   o.methods = {Method::DistTrail, Method::RaycodeTrail};  // both traverse the geo layout
   const Accel geo = build_accel(scene, Builder::Sah, o);
   EXPECT_EQ(geo.nodes<Layout::RaycodeGeo>().size(), all.nodes<Layout::RaycodeGeo>().size());
-  EXPECT_TRUE(geo.nodes<Layout::Bvh32>().empty() && geo.nodes<Layout::SkipFixed>().empty() && geo.nodes<Layout::SkipRandom>().empty());
-  EXPECT_TRUE(geo.nodes<Layout::RaycodeAxis>().empty() && geo.nodes<Layout::RaycodeSib>().empty() && geo.triangles.empty());
+  EXPECT_TRUE(geo.nodes<Layout::Bvh32>().empty() && geo.nodes<Layout::SkipFixed>().empty() &&
+              geo.nodes<Layout::SkipRandom>().empty());
+  EXPECT_TRUE(geo.nodes<Layout::RaycodeAxis>().empty() && geo.nodes<Layout::RaycodeSib>().empty() &&
+              geo.triangles.empty());
   EXPECT_EQ(geo.stats.nodes, all.stats.nodes);
   // The methods asked for trace as on the full accel; the others are unavailable, by name.
   const std::vector<Ray> rays = primary_rays(default_camera(scene.bounds()), 24, 16);

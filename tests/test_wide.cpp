@@ -45,7 +45,9 @@ TEST(Wide, LayoutsAreValidAndNodesFullOnEveryScene) {
       const std::string ctx = name + "/" + std::string(builder_id(b));
       const Accel a = build_accel(scene, b);  // validates both wide layouts
       if (a.tree.empty()) {
-        EXPECT_TRUE(a.nodes<Layout::Wide4>().empty() && a.nodes<Layout::Wide8>().empty() && a.nodes<Layout::WideBlocks>().empty()) << ctx;
+        EXPECT_TRUE(a.nodes<Layout::Wide4>().empty() && a.nodes<Layout::Wide8>().empty() &&
+                    a.nodes<Layout::WideBlocks>().empty())
+            << ctx;
         continue;
       }
       ASSERT_FALSE(a.nodes<Layout::Wide8>().empty()) << ctx;
@@ -182,7 +184,7 @@ template <uint32_t N, uint32_t Levels, class HitKind>
 std::vector<Hit> trace_with_levels(const Accel& a, const std::vector<Ray>& rays,
                                    std::vector<RayCounters>& counters) {
   const TraceViews v = make_trace_views(a);
-  const WideView<N> wv = view<N == 4 ? Layout::Wide4 : Layout::Wide8>(v.layouts);
+  const WideView<N> wv = view<(N == 4 ? Layout::Wide4 : Layout::Wide8)>(v.layouts);
   std::vector<Hit> hits(rays.size());
   counters.assign(rays.size(), {});
   for (size_t i = 0; i < rays.size(); ++i) {
@@ -279,9 +281,12 @@ TEST(Wide, CountersAreConsistent) {
 TEST(Wide, MemoryPerTriangleIsReported) {
   const Scene scene = load_scene("proc:atrium:4000");
   const Accel a = build_accel(scene, Builder::Sah);
-  EXPECT_EQ(a.layout_bytes(Method::Wide8Raycode), a.nodes<Layout::Wide8>().size() * sizeof(WideNode8));
-  EXPECT_EQ(a.layout_bytes(Method::Wide4Stack), a.nodes<Layout::Wide4>().size() * sizeof(WideNode4));
-  EXPECT_EQ(a.triangle_bytes(Method::Wide8Stack), a.nodes<Layout::WideBlocks>().size() * sizeof(WideTriangles4));
+  EXPECT_EQ(a.layout_bytes(Method::Wide8Raycode),
+            a.nodes<Layout::Wide8>().size() * sizeof(WideNode8));
+  EXPECT_EQ(a.layout_bytes(Method::Wide4Stack),
+            a.nodes<Layout::Wide4>().size() * sizeof(WideNode4));
+  EXPECT_EQ(a.triangle_bytes(Method::Wide8Stack),
+            a.nodes<Layout::WideBlocks>().size() * sizeof(WideTriangles4));
   EXPECT_EQ(node_bytes(Layout::Wide8), 256u);
   EXPECT_EQ(node_bytes(Layout::Wide4), 128u);
 }

@@ -6,11 +6,10 @@
 #include <type_traits>
 #include <vector>
 
-#include "raycode/core/node_array.hpp"
-
 #include "raycode/build/median.hpp"
 #include "raycode/build/sah.hpp"
 #include "raycode/build/sbvh.hpp"
+#include "raycode/core/node_array.hpp"
 #include "raycode/geom/triangle.hpp"
 #include "raycode/layout/binary_tree.hpp"
 #include "raycode/layout/layout_table.hpp"
@@ -125,10 +124,10 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
 // for brute on an accel without its load-order triangles, and for every method but brute on a tree
 // of more than kMaxDepth (64) levels by stats.depth.
 // raycode-sib on an accel whose tree is past that layout's limits names the limit
-// (layouts[Layout::RaycodeSib].unavailable): "method 'raycode-sib' is unavailable: 9000000 references exceed its
-// limit of 8388608 (23-bit first reference)".
-// The same holds for every layout past its limits, or past those of the layout it is made from
-// (the wide layouts' leaf blocks): "method 'X' is unavailable: <layouts[l].unavailable>".
+// (layouts[Layout::RaycodeSib].unavailable): "method 'raycode-sib' is unavailable: 9000000
+// references exceed its limit of 8388608 (23-bit first reference)". The same holds for every layout
+// past its limits, or past those of the layout it is made from (the wide layouts' leaf blocks):
+// "method 'X' is unavailable: <layouts[l].unavailable>".
 void check_method(const Accel& accel, Method m, Device device = Device::Cpu);
 
 // make_bvh32 and validate(NodeArray<Bvh32Node>): raycode/layout/bvh32_layout.hpp.

@@ -213,11 +213,14 @@ void bind_accel(nb::module_& m) {
       nb::arg("method"),
       "The columns of a method's row of the method table (docs/methods.md), as results.json's "
       "method_info holds them.");
-  m.def("all_method_ids", [] {
-    std::vector<std::string> v;
-    for (Method mm : all_methods()) v.emplace_back(method_id(mm));
-    return v;
-  }, "Every method id of the table, brute first (GPU-only ones included).");
+  m.def(
+      "all_method_ids",
+      [] {
+        std::vector<std::string> v;
+        for (Method mm : all_methods()) v.emplace_back(method_id(mm));
+        return v;
+      },
+      "Every method id of the table, brute first (GPU-only ones included).");
   m.attr("MAX_THREADS") = kMaxThreads;
   m.attr("TRACE_CHUNK") = kChunk;
 }

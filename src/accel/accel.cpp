@@ -57,7 +57,8 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
     if (needed[l]) needed[uint32_t(layout_from(Layout(l)))] = true;
   const LayoutInput input{a.tree, a.ref_tris, a.ref_prims, refs};
   for_each_layout([&](auto tag) {
-    if (needed[uint32_t(decltype(tag)::value)]) build_layout<decltype(tag)::value>(a.layouts, input);
+    if (needed[uint32_t(decltype(tag)::value)])
+      build_layout<decltype(tag)::value>(a.layouts, input);
   });
   for_each_layout([&](auto tag) { finish_layout<decltype(tag)::value>(a.layouts); });
   return a;

@@ -36,7 +36,9 @@ struct LayoutBuild<Layout::Aila64> : NodeArrayStore<AilaNode> {
   static Stored build(const LayoutInput& in, std::string* unavailable) {
     return make_aila_layout(in.tree, nullptr, unavailable);
   }
-  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count);
+  }
 };
 
 }  // namespace raycode

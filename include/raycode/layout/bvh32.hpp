@@ -2,8 +2,8 @@
 #include <cstdint>
 
 #include "raycode/core/box.hpp"
-#include "raycode/layout/limits.hpp"
 #include "raycode/layout/layout_id.hpp"
+#include "raycode/layout/limits.hpp"
 
 namespace raycode {
 

@@ -19,7 +19,9 @@ void validate(const NodeArray<Bvh32Node>& nodes, uint32_t ref_count);
 template <>
 struct LayoutBuild<Layout::Bvh32> : NodeArrayStore<Bvh32Node> {
   static Stored build(const LayoutInput& in, std::string*) { return make_bvh32(in.tree); }
-  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count);
+  }
 };
 
 }  // namespace raycode

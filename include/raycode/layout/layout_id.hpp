@@ -20,7 +20,7 @@ namespace raycode {
   X(RaycodeAxis, "raycode-axis", None)  /* RayCodeNode, axis masks (raycode_node.hpp) */          \
   X(RaycodeGeo, "raycode-geo", None)    /* RayCodeNode, geo masks */                              \
   X(RaycodeSib, "raycode-sib", None)    /* RayCodeSibNode (raycode_sib_node.hpp) */               \
-  X(Aila64, "aila64", None)             /* AilaNode, both child boxes in 64 bytes (aila_node.hpp) */ \
+  X(Aila64, "aila64", None)             /* AilaNode, both child boxes (aila_node.hpp) */          \
   X(WideBlocks, "wide-blocks", None)    /* WideTriangles4, the leaves of both wide layouts */     \
   X(Wide4, "wide4", WideBlocks)         /* WideNode<4>, 128 bytes (wide_node.hpp) */              \
   X(Wide8, "wide8", WideBlocks)         /* WideNode<8>, 256 bytes */

@@ -85,9 +85,9 @@ void build_layout(LayoutStores& stores, const LayoutInput& in) {
     const LayoutStore& f = stores[from];
     const LayoutStored<from>* made = std::any_cast<LayoutStored<from>>(&f.stored);
     if (!f.unavailable.empty() || !made) {
-      s.unavailable = f.unavailable.empty() ? "its " + std::string(layout_name(from)) +
-                                                  " layout was not made"
-                                            : f.unavailable;
+      s.unavailable = f.unavailable.empty()
+                          ? "its " + std::string(layout_name(from)) + " layout was not made"
+                          : f.unavailable;
     } else {
       s.stored = Build::build(in, *made);
       Build::validate(*std::any_cast<LayoutStored<L>>(&s.stored), in, *made);

@@ -5,12 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "raycode/core/node_array.hpp"
-
 #include "raycode/core/box.hpp"
+#include "raycode/core/node_array.hpp"
 #include "raycode/layout/binary_tree.hpp"
-#include "raycode/layout/raycode_node.hpp"
 #include "raycode/layout/layout_build.hpp"
+#include "raycode/layout/raycode_node.hpp"
 
 namespace raycode {
 

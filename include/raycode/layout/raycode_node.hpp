@@ -3,8 +3,8 @@
 
 #include "raycode/core/box.hpp"
 #include "raycode/core/dcheck.hpp"
-#include "raycode/layout/limits.hpp"
 #include "raycode/layout/layout_id.hpp"
+#include "raycode/layout/limits.hpp"
 
 namespace raycode {
 

@@ -7,8 +7,8 @@
 
 #include "raycode/core/node_array.hpp"
 #include "raycode/layout/binary_tree.hpp"
-#include "raycode/layout/raycode_sib_node.hpp"
 #include "raycode/layout/layout_build.hpp"
+#include "raycode/layout/raycode_sib_node.hpp"
 
 namespace raycode {
 
@@ -44,7 +44,9 @@ struct LayoutBuild<Layout::RaycodeSib> : NodeArrayStore<RayCodeSibNode> {
   static Stored build(const LayoutInput& in, std::string* unavailable) {
     return make_raycode_sib_layout(in.tree, nullptr, unavailable);
   }
-  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count);
+  }
 };
 
 }  // namespace raycode

@@ -3,9 +3,9 @@
 
 #include "raycode/core/box.hpp"
 #include "raycode/core/dcheck.hpp"
+#include "raycode/layout/layout_id.hpp"
 #include "raycode/layout/limits.hpp"
 #include "raycode/layout/raycode_node.hpp"
-#include "raycode/layout/layout_id.hpp"
 
 namespace raycode {
 

@@ -6,10 +6,9 @@
 #include <vector>
 
 #include "raycode/core/node_array.hpp"
-
 #include "raycode/layout/binary_tree.hpp"
-#include "raycode/layout/skip_node.hpp"
 #include "raycode/layout/layout_build.hpp"
+#include "raycode/layout/skip_node.hpp"
 
 namespace raycode {
 
@@ -41,14 +40,18 @@ struct LayoutBuild<Layout::SkipFixed> : NodeArrayStore<SkipNode> {
   static Stored build(const LayoutInput& in, std::string*) {
     return make_skip_layout(in.tree, SkipOrder::Fixed);
   }
-  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count);
+  }
 };
 template <>
 struct LayoutBuild<Layout::SkipRandom> : NodeArrayStore<SkipNode> {
   static Stored build(const LayoutInput& in, std::string*) {
     return make_skip_layout(in.tree, SkipOrder::Random, kSkipRandomSeed);
   }
-  static void validate(const Stored& n, const LayoutInput& in) { raycode::validate(n, in.ref_count); }
+  static void validate(const Stored& n, const LayoutInput& in) {
+    raycode::validate(n, in.ref_count);
+  }
 };
 
 }  // namespace raycode

@@ -33,7 +33,7 @@ struct SkipView {
 template <>
 struct LayoutTraits<Layout::SkipFixed> : FlatLayoutTraits<Layout::SkipFixed, SkipNode, SkipView> {};
 template <>
-struct LayoutTraits<Layout::SkipRandom>
-    : FlatLayoutTraits<Layout::SkipRandom, SkipNode, SkipView> {};
+struct LayoutTraits<Layout::SkipRandom> : FlatLayoutTraits<Layout::SkipRandom, SkipNode, SkipView> {
+};
 
 }  // namespace raycode

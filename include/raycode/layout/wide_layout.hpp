@@ -9,8 +9,8 @@
 #include "raycode/core/node_array.hpp"
 #include "raycode/geom/triangle.hpp"
 #include "raycode/layout/binary_tree.hpp"
-#include "raycode/layout/wide_node.hpp"
 #include "raycode/layout/layout_build.hpp"
+#include "raycode/layout/wide_node.hpp"
 
 namespace raycode {
 

@@ -139,7 +139,8 @@ RAYCODE_HD constexpr uint32_t wide_width(Method m) { return width_of(m) > 2 ? wi
 
 // Whether method m keeps no stack: its state is not a full stack (brute is not stackless).
 RAYCODE_HD constexpr bool is_stackless(Method m) {
-  return method_row(m).state != TraversalState::Stack && method_row(m).state != TraversalState::None;
+  const TraversalState s = method_row(m).state;
+  return s != TraversalState::Stack && s != TraversalState::None;
 }
 
 // Whether method m runs on device d.
