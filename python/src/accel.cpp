@@ -170,7 +170,8 @@ void bind_accel(nb::module_& m) {
           },
           nb::arg("method"), "Bytes of the layout the method traverses (triangles not counted).")
       .def_prop_ro(
-          "raycode_sib_unavailable", [](const Accel& a) { return a.raycode_sib_unavailable; },
+          "raycode_sib_unavailable",
+          [](const Accel& a) { return a.layouts[Layout::RaycodeSib].unavailable; },
           "Why raycode-sib is missing from a tree past its limits, else empty.");
   m.def("build", &build, nb::arg("scene"), nb::arg("builder") = "sah", nb::arg("threads") = 0,
         nb::arg("methods") = nb::none(), nb::arg("epo") = false,
@@ -195,6 +196,32 @@ void bind_accel(nb::module_& m) {
         return std::string(method_family(value_errors([&] { return parse_method(id); })));
       },
       nb::arg("method"));
+  m.def(
+      "method_info",
+      [](const std::string& id) {
+        const MethodInfo i = method_info(value_errors([&] { return parse_method(id); }));
+        nb::dict d;
+        d["family"] = std::string(i.family);
+        d["layout"] = std::string(i.layout);
+        d["width"] = i.width;
+        d["order"] = std::string(i.order);
+        d["state"] = std::string(i.state);
+        d["state_bytes"] = i.state_bytes;
+        d["stackless"] = i.stackless;
+        d["runs"] = std::string(i.runs);
+        return d;
+      },
+      nb::arg("method"),
+      "The columns of a method's row of the method table (docs/methods.md), as results.json's "
+      "method_info holds them.");
+  m.def(
+      "all_method_ids",
+      [] {
+        std::vector<std::string> v;
+        for (Method mm : all_methods()) v.emplace_back(method_id(mm));
+        return v;
+      },
+      "Every method id of the table, brute first (GPU-only ones included).");
   m.attr("MAX_THREADS") = kMaxThreads;
   m.attr("TRACE_CHUNK") = kChunk;
 }
