@@ -1,6 +1,7 @@
-// File scenes through assimp, with gzip handled here (zlib) so that any format assimp reads
-// can also come compressed: x.obj.gz is inflated into memory and handed to assimp with the
-// inner extension ("obj") as the format hint.
+// File scenes: the strict checks of format_checks.hpp on the file's bytes, then assimp on those
+// same bytes, with gzip handled here (zlib) so that every format can also come compressed:
+// x.obj.gz is inflated into memory (at most $RAYCODE_MAX_INFLATED_BYTES) and handed to assimp
+// with the inner extension ("obj") as the format hint.
 #include <zlib.h>
 
 #include <algorithm>
@@ -20,6 +21,7 @@
 #include "raycode/core/error.hpp"
 #include "raycode/file_io.hpp"
 #include "scene_detail.hpp"
+#include "scene/format_checks.hpp"
 #include "scene/ply_check.hpp"
 
 namespace raycode::detail {
@@ -51,7 +53,7 @@ std::string gz_message(gzFile f, const std::string& name, int* code) {
   return m;
 }
 
-std::vector<char> read_gzip(const fs::path& path) {
+std::vector<char> read_gzip(const fs::path& path, uint64_t max_bytes) {
   const std::string name = path.string();
   gzFile f = gzopen(name.c_str(), "rb");
   if (!f) throw Error(fmt::format("{}: cannot open: {}", name, std::strerror(errno)));
@@ -59,8 +61,14 @@ std::vector<char> read_gzip(const fs::path& path) {
   const size_t chunk = size_t(1) << 22;
   for (;;) {
     const size_t at = out.size();
-    out.resize(at + chunk);
-    const int n = gzread(f, out.data() + at, unsigned(chunk));
+    if (at > max_bytes) {
+      gzclose_r(f);
+      throw Error(fmt::format("{}: inflates to more than {} bytes ($RAYCODE_MAX_INFLATED_BYTES)", name, max_bytes));
+    }
+    // One byte past the limit is read, so that a stream of exactly the limit is accepted.
+    const size_t want = size_t(std::min<uint64_t>(chunk, max_bytes + 1 - at));
+    out.resize(at + want);
+    const int n = gzread(f, out.data() + at, unsigned(want));
     if (n < 0) {
       int code = 0;
       const std::string msg = gz_message(f, name, &code);
@@ -84,15 +92,6 @@ std::vector<char> read_gzip(const fs::path& path) {
                             rc == Z_BUF_ERROR ? "unexpected end of file" : "zlib error " + std::to_string(rc)));
   if (out.empty()) throw Error(fmt::format("{}: empty file (nothing inside the gzip stream)", name));
   return out;
-}
-
-// Text formats must be text: assimp's OBJ parser skips lines it does not know, so random
-// bytes would otherwise come out as an odd scene or "no triangles" instead of "garbage".
-void check_text(const std::string& name, const char* data, size_t size, const std::string& ext) {
-  if (ext != "obj") return;
-  const size_t n = std::min<size_t>(size, size_t(1) << 20);
-  if (std::memchr(data, '\0', n))
-    throw Error(fmt::format("{}: garbage content (binary data in a text .obj file)", name));
 }
 
 // assimp opens the files a scene refers to (OBJ mtllib, glTF buffer uris, ...) by name; a FIFO
@@ -190,6 +189,27 @@ void validate_raw(const aiScene* scene, const std::string& name) {
   }
 }
 
+// The whole file, read once: the checks and assimp see the same bytes.
+std::vector<char> read_whole(const fs::path& path, uint64_t size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot read: {}", path.string(), std::strerror(errno)));
+  std::vector<char> bytes(static_cast<size_t>(size));
+  in.read(bytes.data(), std::streamsize(bytes.size()));
+  bytes.resize(size_t(in.gcount()));
+  return bytes;
+}
+
+// The check of format_checks.hpp for ext on the file's bytes.
+void check_bytes(const std::string& name, const std::vector<char>& bytes, const std::string& ext,
+                 const fs::path& dir, const LoadLimits& limits) {
+  if (bytes.empty()) throw Error(fmt::format("{}: empty file", name));
+  if (ext == "obj") check_obj(name, bytes.data(), bytes.size(), limits);
+  else if (ext == "stl") check_stl(name, bytes.data(), bytes.size(), limits);
+  else if (ext == "gltf" || ext == "glb") check_gltf(name, bytes.data(), bytes.size(), ext == "glb", dir, limits);
+  else if (const auto ply = check_ply_header(name, bytes.data(), bytes.size(), bytes.size(), ext))
+    check_ply_body(name, bytes.data(), bytes.size(), *ply, limits);
+}
+
 }  // namespace
 
 std::vector<Triangle> load_file_triangles(const fs::path& path) {
@@ -201,6 +221,8 @@ std::vector<Triangle> load_file_triangles(const fs::path& path) {
   const std::string ext = extension_of(gz ? path.stem() : path);
   if (ext.empty())
     throw Error(fmt::format("{}: no file extension to tell the format (.obj, .ply, .gltf, ...)", name));
+  const bool checked = check_format_allowed(name, ext);
+  const LoadLimits limits = load_limits();
 
   Assimp::Importer importer;  // no DefaultLogger is created, so assimp stays silent
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
@@ -212,33 +234,14 @@ std::vector<Triangle> load_file_triangles(const fs::path& path) {
   };
   const unsigned flags = 0;  // post-processing comes after validate_raw()
   const aiScene* scene = nullptr;
-  if (gz) {
-    const std::vector<char> bytes = read_gzip(path);
-    check_text(name, bytes.data(), bytes.size(), ext);
-    if (const auto ply = check_ply_header(name, bytes.data(), bytes.size(), bytes.size(), ext))
-      check_ply_body(name, bytes.data(), bytes.size(), *ply);
-    scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str());
-  } else if (ext == "ply") {
-    // The whole file is read (the body check needs it) and assimp reads these same bytes.
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(fmt::format("{}: cannot read: {}", name, std::strerror(errno)));
-    std::vector<char> bytes(static_cast<size_t>(size));
-    in.read(bytes.data(), std::streamsize(bytes.size()));
-    bytes.resize(size_t(in.gcount()));
-    if (const auto ply = check_ply_header(name, bytes.data(), bytes.size(), bytes.size(), ext))
-      check_ply_body(name, bytes.data(), bytes.size(), *ply);
+  if (gz || (checked && ext != "gltf" && ext != "obj")) {
+    const std::vector<char> bytes = gz ? read_gzip(path, limits.max_inflated) : read_whole(path, size);
+    if (checked) check_bytes(name, bytes, ext, path.parent_path(), limits);
     scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str());
   } else {
-    {
-      // Open it ourselves first: assimp's "unable to open" does not say why.
-      std::ifstream in(path, std::ios::binary);
-      if (!in) throw Error(fmt::format("{}: cannot read: {}", name, std::strerror(errno)));
-      if (ext == "obj") {
-        std::vector<char> head(size_t(std::min<uint64_t>(size, uint64_t(1) << 20)));
-        in.read(head.data(), std::streamsize(head.size()));
-        check_text(name, head.data(), size_t(in.gcount()), ext);
-      }
-    }
+    // A .gltf names its buffers and an .obj its material libraries relative to its own folder, so
+    // assimp opens these by name (and, like the files they name, they must not change meanwhile).
+    if (checked) check_bytes(name, read_whole(path, size), ext, path.parent_path(), limits);
     scene = importer.ReadFile(name, flags);
   }
   check_refused();

@@ -10,6 +10,31 @@
 #include "scene_detail.hpp"
 
 namespace raycode::detail {
+namespace {
+
+// assimp takes the last of two properties of one name and reads a list-typed coordinate as 0, and
+// a vertex without z as z = 0: each element's property names must be distinct, and the vertex
+// element must have x, y and z, each a single value (PLY spec: "property TYPE NAME").
+void check_ply_properties(const std::string& name, const PlyLayout& layout) {
+  for (const PlyElement& e : layout.elements) {
+    for (size_t a = 0; a < e.props.size(); ++a)
+      for (size_t b = 0; b < a; ++b)
+        if (e.props[a].name == e.props[b].name)
+          throw Error(fmt::format("{}: PLY element '{}' declares property '{}' twice", name, e.name,
+                                  one_line(e.props[a].name)));
+    if (e.name != "vertex") continue;
+    for (const char* axis : {"x", "y", "z"}) {
+      const PlyProperty* p = nullptr;
+      for (const PlyProperty& q : e.props)
+        if (q.name == axis) p = &q;
+      if (!p) throw Error(fmt::format("{}: PLY element 'vertex' has no property '{}'", name, axis));
+      if (p->count_type >= 0)
+        throw Error(fmt::format("{}: PLY vertex property '{}' is a list, not one coordinate", name, axis));
+    }
+  }
+}
+
+}  // namespace
 
 // assimp's PLY reader loops forever on a header without "end_header" or with a line it does not
 // know (seen: "property" run into binary bytes), and sizes its arrays by the element counts, so the
@@ -73,6 +98,7 @@ std::optional<PlyLayout> check_ply_header(const std::string& name, const char* d
       if (max_count > file_bytes - std::min<uint64_t>(file_bytes, at))
         throw bad(count_line,
                   "the element count exceeds the bytes of data (truncated or corrupted file)");
+      check_ply_properties(name, layout);
       layout.body = std::min(at, size);
       layout.body_line = line_no + 1;
       return layout;
@@ -154,8 +180,20 @@ bool is_ply_value(std::string_view t, char kind) {
 // assimp reads it) of exactly the values declared, each a whole number of its type, and the body
 // must hold every instance. Errors name the element, the instance and, for a list, its count.
 void check_ply_body(const std::string& name, const char* data, size_t size,
-                    const PlyLayout& layout) {
+                    const PlyLayout& layout, const LoadLimits& limits) {
   size_t at = layout.body;
+  // A polygon of n vertices gives n - 2 triangles: both are bounded before assimp sizes them.
+  uint64_t triangles = 0;
+  auto polygon = [&](const PlyElement& e, uint64_t i, const PlyProperty& p, uint64_t n) {
+    if (e.name == "tristrips" && p.name == "vertex_indices") triangles += n >= 3 ? n - 2 : 0;
+    if (e.name != "face" || (p.name != "vertex_indices" && p.name != "vertex_index")) return;
+    if (n > limits.max_face_vertices)
+      throw Error(fmt::format("{}: PLY face {} has {} vertices, more than the limit {} ($RAYCODE_MAX_FACE_VERTICES)",
+                              name, i, n, limits.max_face_vertices));
+    triangles += n >= 3 ? n - 2 : 0;
+    if (triangles > limits.max_triangles)
+      throw Error(fmt::format("{}: more than {} triangles ($RAYCODE_MAX_TRIANGLES)", name, limits.max_triangles));
+  };
   auto where = [&](const PlyElement& e, uint64_t i) {
     return fmt::format("{}: PLY element '{}' instance {} of {}", name, e.name, i, e.count);
   };
@@ -193,6 +231,7 @@ void check_ply_body(const std::string& name, const char* data, size_t size,
                             "left in the file "
                             "(truncated or corrupted file)",
                             where(e, i), p.name, n, item, size - at));
+          polygon(e, i, p, n);
           at += size_t(n * item);
         }
     return;
@@ -263,6 +302,7 @@ void check_ply_body(const std::string& name, const char* data, size_t size,
               "{}, line {}: list '{}' counts {} items, more than the {} values left on its "
               "line (corrupted or misaligned file)",
               where(e, i), line_no, p.name, one_line(std::string(count.substr(0, 40))), left));
+        polygon(e, i, p, n);
         for (uint64_t k = 0; k < n; ++k) value(p.type, p);
       }
       if (t != tokens.size())

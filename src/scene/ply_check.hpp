@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "scene/limits.hpp"
+
 namespace raycode::detail {
 
 // The layout a PLY header declares, as check_ply_body walks it. Types index kPlyTypes.
@@ -43,6 +45,8 @@ struct PlyLayout {
 std::optional<PlyLayout> check_ply_header(const std::string& name, const char* data, size_t size,
                                           uint64_t file_bytes, const std::string& ext);
 // Walks the body as the layout declares it; throws Error naming the element and instance.
-void check_ply_body(const std::string& name, const char* data, size_t size, const PlyLayout& layout);
+// Also bounds the faces' polygon sizes and triangles by limits.
+void check_ply_body(const std::string& name, const char* data, size_t size, const PlyLayout& layout,
+                    const LoadLimits& limits);
 
 }  // namespace raycode::detail
