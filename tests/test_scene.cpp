@@ -233,7 +233,7 @@ TEST(SceneErrors, BadFilesGiveOneLineErrorsNamingTheProblem) {
   write_file(dir / "lines.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1\nl 1 2\nl 2 3 1\n");
   expect_error(load("lines.obj"), {"no triangles in", "lines.obj"}, "points and lines");
   write_file(dir / "text.obj", "hello\nthis is not a mesh\n");
-  expect_error(load("text.obj"), {"no triangles in", "text.obj"}, "text without geometry");
+  expect_error(load("text.obj"), {"text.obj", "line 1", "statement 'hello'"}, "text without geometry");
   write_file(dir / "oob.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
   expect_error(load("oob.obj"), {"oob.obj"}, "face index out of range");
   fs::create_directories(dir / "folder.obj");
@@ -306,9 +306,10 @@ TEST(SceneCache, LoadSceneUsesAndRefreshesTheCache) {
   const Scene b = load_scene(obj, cache);
   EXPECT_EQ(b.name, obj);
   EXPECT_EQ(scene_hash(a), scene_hash(b));
-  // The cache is what is read: a (valid) entry with other triangles is returned as is.
+  // A valid entry of no source (or of another file) is not this file's: it is rebuilt, never
+  // served (test_scene_limits.cpp swaps entries between files).
   write_scene_binary(make_procedural_scene("soup", 7), entry);
-  EXPECT_EQ(load_scene(obj, cache).triangles.size(), 7u);
+  EXPECT_EQ(load_scene(obj, cache).triangles.size(), 2u);
   // A damaged entry is rebuilt from the source.
   write_file(entry, "RCSCENE1 but nothing valid after it");
   EXPECT_EQ(scene_hash(load_scene(obj, cache)), scene_hash(a));
@@ -516,9 +517,9 @@ TEST(SceneCache, EmptyEntriesAndUnwritableCachesFallBackToTheFile) {
   std::vector<fs::path> entries;
   for (const auto& e : fs::directory_iterator(cache)) entries.push_back(e.path());
   ASSERT_EQ(entries.size(), 1u);
-  // A valid 32-byte entry with no triangles: a file scene never has none, so it is rebuilt.
+  // A valid 64-byte entry with no triangles: a file scene never has none, so it is rebuilt.
   write_scene_binary(Scene{}, entries[0]);
-  ASSERT_EQ(fs::file_size(entries[0]), 32u);
+  ASSERT_EQ(fs::file_size(entries[0]), 64u);
   EXPECT_EQ(load_scene(obj, cache).triangles.size(), 2u);
   EXPECT_EQ(read_scene_binary(entries[0]).triangles.size(), 2u);
   // A cache folder that cannot be made: the parsed scene, and a warning.

@@ -71,26 +71,35 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
     s.triangles = detail::load_file_triangles(path);  // throws the precise error
   }
   const fs::path cached = detail::cache_file_for(path, cache_dir);
+  const SceneSource source = detail::source_of(path);
   if (fs::is_regular_file(cached, ec)) {
     try {
-      Scene c = read_scene_binary(cached);
-      // The loader never gives a file scene without triangles, so such an entry is not its.
+      SceneSource held;
+      Scene c = read_scene_binary(cached, &held);
+      // An entry of another file, or of this file before it changed, is not this scene's; and
+      // the loader never gives a file scene without triangles.
+      if (!(held == source)) throw Error("cache entry of another source");
       if (c.triangles.empty()) throw Error("empty cache entry");
       c.name = spec;
       check_scene(c);
       return c;
     } catch (const Error&) {
-      // A stale or damaged cache entry is rebuilt below and overwritten.
+      // A stale, foreign or damaged cache entry is rebuilt below and overwritten.
     }
   }
   s.triangles = detail::load_file_triangles(path);
   check_scene(s);
+  // A source that changed while it was read is not cached under its old identity.
+  std::error_code ec2;
+  if (fs::file_size(path, ec2) != source.bytes ||
+      int64_t(fs::last_write_time(path, ec2).time_since_epoch().count()) != source.mtime_ns)
+    return s;
   // The scene is good without its cache entry: a cache that cannot be written costs the next
   // load time, not this one its result.
   try {
     fs::create_directories(cache_dir, ec);
     if (ec) throw Error(fmt::format("{}: cannot create the cache folder: {}", cache_dir.string(), ec.message()));
-    write_scene_binary(s, cached);
+    write_scene_binary(s, cached, source);
   } catch (const Error& e) {
     std::fprintf(stderr, "raycode: warning: scene cache not written: %s\n", e.what());
   }
