@@ -226,9 +226,9 @@ TEST(SceneErrors, BadFilesGiveOneLineErrorsNamingTheProblem) {
   expect_error(load("nothing.obj.gz"), {"nothing.obj.gz", "empty"}, "empty gz");
   // Non-finite vertices: the first bad triangle is named.
   write_file(dir / "nan.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 0\nf 1 2 3\nf 1 2 4\n");
-  expect_error(load("nan.obj"), {"nan.obj", "triangle 1", "NaN"}, "NaN vertex");
+  expect_error(load("nan.obj"), {"nan.obj", "line 4", "'nan' is not a decimal number"}, "NaN vertex");
   write_file(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
-  expect_error(load("inf.obj"), {"inf.obj", "triangle 0", "infinite"}, "inf vertex");
+  expect_error(load("inf.obj"), {"inf.obj", "line 3", "'inf' is not a decimal number"}, "inf vertex");
   // Only points and lines: nothing to trace.
   write_file(dir / "lines.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1\nl 1 2\nl 2 3 1\n");
   expect_error(load("lines.obj"), {"no triangles in", "lines.obj"}, "points and lines");

@@ -19,7 +19,7 @@ namespace raycode::detail {
 // "all"), in which case assimp reads it unchecked. Returns whether ext is checked here.
 bool check_format_allowed(const std::string& name, const std::string& ext);
 
-// Whether t is one whole decimal number, [+-](digits[.digits]|.digits)[(e|E)[+-]digits]: what
+// Whether t is one whole decimal number, [+-]digits[.[digits]][(e|E)[+-]digits]: what
 // assimp's fast_atoreal_move reads to its end (it reads hex floats as 0, stops "1.5.5" at 1.5).
 bool decimal_number(std::string_view t);
 

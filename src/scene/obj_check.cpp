@@ -4,7 +4,8 @@
 // - a line is ASCII up to "\n" (a "\r" before it is allowed): no NUL, no control byte, no
 //   byte-order mark (assimp drops the first line with it, so every later index shifts), no "\"
 //   continuation;
-// - a number is decimal, [+-]digits[.digits][(e|E)[+-]digits] or [+-].digits[...]: assimp reads
+// - a number is decimal, [+-]digits[.[digits]][(e|E)[+-]digits] (assimp does not count ".5" as
+//   a number of a vertex, and reads
 //   hex floats as 0 and stops "1.5.5" at 1.5, so both are errors here, as are nan and inf;
 // - v has x y z, x y z 1 or x y z r g b (assimp divides by w; only w = 1 keeps the bits); vt has
 //   1 to 3 numbers, vn exactly 3;
@@ -35,13 +36,15 @@ bool digit(char c) { return c >= '0' && c <= '9'; }
 bool decimal_number(sv t) {
   size_t i = 0;
   if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+  // At least one digit before the point: assimp's OBJ reader counts a vertex's numbers by their
+  // first character, and ".5" is not counted as one.
   size_t digits = 0;
   while (i < t.size() && digit(t[i])) ++i, ++digits;
+  if (digits == 0) return false;
   if (i < t.size() && t[i] == '.') {
     ++i;
-    while (i < t.size() && digit(t[i])) ++i, ++digits;
+    while (i < t.size() && digit(t[i])) ++i;
   }
-  if (digits == 0) return false;
   if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
     ++i;
     if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;

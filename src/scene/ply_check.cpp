@@ -98,7 +98,6 @@ std::optional<PlyLayout> check_ply_header(const std::string& name, const char* d
       if (max_count > file_bytes - std::min<uint64_t>(file_bytes, at))
         throw bad(count_line,
                   "the element count exceeds the bytes of data (truncated or corrupted file)");
-      check_ply_properties(name, layout);
       layout.body = std::min(at, size);
       layout.body_line = line_no + 1;
       return layout;
@@ -234,6 +233,7 @@ void check_ply_body(const std::string& name, const char* data, size_t size,
           polygon(e, i, p, n);
           at += size_t(n * item);
         }
+    check_ply_properties(name, layout);
     return;
   }
   // Lines end at '\n' (after an optional '\r'); anything assimp would split differently is refused.
@@ -310,5 +310,6 @@ void check_ply_body(const std::string& name, const char* data, size_t size,
             "{}, line {}: more values than the header declares (corrupted or misaligned file)",
             where(e, i), line_no));
     }
+  check_ply_properties(name, layout);
 }
 }  // namespace raycode::detail
