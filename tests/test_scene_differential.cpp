@@ -174,6 +174,43 @@ TEST(SceneDifferential, GeneratedFilesEqualTheReferenceReading) {
     expect_same(load_scene((dir / "a.stl").string()).triangles, test::ref_read_stl(stl), fmt::format("stl ascii {}", round), kTextUlps);
     test::write_file(dir / "b.stl", stl_b);
     expect_same(load_scene((dir / "b.stl").string()).triangles, test::ref_read_stl(stl_b), fmt::format("stl binary {}", round));
+
+    // glTF and GLB: the positions and 32-bit indices as written, read from a data uri, an
+    // interleaved (strided) view, and a GLB's BIN chunk.
+    std::vector<float> p(3 * 24);
+    std::uniform_real_distribution<float> uf(-1e3f, 1e3f);
+    for (float& x : p) x = uf(rng);
+    std::vector<uint32_t> ix(3 * 16);
+    for (uint32_t& i : ix) i = uint32_t(rng() % 24);
+    std::vector<Triangle> want;
+    for (size_t t = 0; t < ix.size(); t += 3) {
+      auto v = [&](uint32_t i) { return Vec3f{p[3 * i], p[3 * i + 1], p[3 * i + 2]}; };
+      want.push_back({v(ix[t]), v(ix[t + 1]), v(ix[t + 2])});
+    }
+    // Interleaved: each vertex's 12 bytes of position then 4 bytes of padding (stride 16).
+    std::string buf;
+    for (size_t i = 0; i < 24; ++i) {
+      buf.append(reinterpret_cast<const char*>(&p[3 * i]), 12);
+      buf.append(4, '\x7f');
+    }
+    buf.append(reinterpret_cast<const char*>(ix.data()), ix.size() * 4);
+    const std::string body = fmt::format(
+        R"("asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],)"
+        R"("meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],)"
+        R"("bufferViews":[{{"buffer":0,"byteLength":384,"byteStride":16}},{{"buffer":0,"byteOffset":384,"byteLength":192}}],)"
+        R"("accessors":[{{"bufferView":0,"componentType":5126,"count":24,"type":"VEC3"}},)"
+        R"({{"bufferView":1,"componentType":5125,"count":48,"type":"SCALAR"}}])");
+    const std::string gltf = R"({"buffers":[{"byteLength":576,"uri":"data:application/octet-stream;base64,)" +
+                             test::base64(buf) + R"("}],)" + body + "}";
+    test::write_file(dir / "r.gltf", gltf);
+    expect_same(load_scene((dir / "r.gltf").string()).triangles, want, fmt::format("gltf {}", round));
+    std::string json = R"({"buffers":[{"byteLength":576}],)" + body + "}";
+    while (json.size() % 4) json += ' ';
+    auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+    const std::string glb = "glTF" + u32(2) + u32(uint32_t(12 + 8 + json.size() + 8 + buf.size())) +
+                            u32(uint32_t(json.size())) + "JSON" + json + u32(uint32_t(buf.size())) + std::string("BIN\0", 4) + buf;
+    test::write_file(dir / "r.glb", glb);
+    expect_same(load_scene((dir / "r.glb").string()).triangles, want, fmt::format("glb {}", round));
   }
 }
 
