@@ -67,6 +67,9 @@ std::vector<char> read_gzip(const fs::path& path, uint64_t max_bytes) {
     }
     // One byte past the limit is read, so that a stream of exactly the limit is accepted.
     const size_t want = size_t(std::min<uint64_t>(chunk, max_bytes + 1 - at));
+    // Doubling, but never past the limit: the buffer holds at most max_bytes + 1.
+    if (at + want > out.capacity())
+      out.reserve(size_t(std::min<uint64_t>(std::max<uint64_t>(2 * out.capacity(), at + want), max_bytes + 1)));
     out.resize(at + want);
     const int n = gzread(f, out.data() + at, unsigned(want));
     if (n < 0) {
