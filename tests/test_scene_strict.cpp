@@ -83,6 +83,10 @@ TEST(SceneStrict, ObjMalformedFacesAreErrorsNotDroppedFaces) {
   expect_error(f.load("curv.obj", kTri + "curv 0 1 1 2\n"), {"statement 'curv'"}, "free-form geometry");
   expect_error(f.load("cont.obj", "v 0 0 \\\n0\n" + kTri + "f 1 2 3\n"), {"continuation"}, "line continuation");
   expect_error(f.load("nul.obj", kTri + "f 1 2 3\n" + std::string(1, '\0')), {"garbage"}, "NUL byte");
+  // assimp ends a line at a lone carriage return: only "\r\n" (or "\r" at the end) is a line end.
+  expect_error(f.load("cr.obj", kTri + "g a\rf 1 2 3\n"), {"line 4", "control byte 0x0d"}, "lone CR");
+  EXPECT_EQ(f.ok("crlf.obj", kTri + "f 1 2 3\r").triangles.size(), 1u);
+  expect_error(f.load("comment.obj", "# \x01\n" + kTri + "f 1 2 3\n"), {"line 1", "control byte 0x01"}, "control byte in a comment");
   // The forms the spec has, negative (relative) indices, comments, CRLF and names all load.
   const Scene s = f.ok("good.obj", "# c\r\nmtllib none.mtl\r\no a\r\ng b c\r\ns off\r\nusemtl m\r\n" + kTri +
                                        "vt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -3//1 -2//1 -1//1\nf 1/1 2/1 3/1\n"

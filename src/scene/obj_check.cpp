@@ -15,6 +15,7 @@
 // - o, g, usemtl and mtllib take names, s takes off, on or an integer; '#' starts a comment only
 //   at the start of a line; every other statement (free-form curves and surfaces, vp, mg, ...)
 //   is refused by name.
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <fmt/format.h>
@@ -162,45 +163,65 @@ struct ObjChecker {
     constexpr size_t kMaxTokens = 64;
     sv tok[kMaxTokens + 1];
     std::vector<sv> many;
+    // One pass over the bytes, classed by kClass: 0 a token's byte, 1 a blank, 2 the line end,
+    // 3 a carriage return (allowed only before the line end), 4 a control byte (refused).
+    static constexpr std::array<uint8_t, 256> kClass = [] {
+      std::array<uint8_t, 256> t{};
+      for (int c = 0; c < 0x20; ++c) t[size_t(c)] = 4;
+      t[0x7f] = 4;
+      t[' '] = t['\t'] = 1;
+      t['\n'] = 2;
+      t['\r'] = 3;
+      return t;
+    }();
+    auto cls = [&](size_t k) { return kClass[static_cast<unsigned char>(data[k])]; };
+    auto bad_byte = [&](size_t k) {
+      fail(fmt::format("garbage content: control byte 0x{:02x} (binary data in a text .obj file)",
+                       unsigned(static_cast<unsigned char>(data[k]))));
+    };
     size_t at = 0;
     while (at < size) {
       ++line;
-      const char* nl = static_cast<const char*>(std::memchr(data + at, '\n', size - at));
-      size_t end = nl ? size_t(nl - data) : size;
-      const size_t next = nl ? end + 1 : size;
-      if (end > at && data[end - 1] == '\r') --end;
-      const sv l(data + at, end - at);
-      at = next;
-      for (char c : l)
-        if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f)
-          fail(fmt::format("garbage content: control byte 0x{:02x} (binary data in a text .obj file)", unsigned(static_cast<unsigned char>(c))));
-      size_t i = 0;
-      while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
-      if (i == l.size() || l[i] == '#') continue;
-      if (l.back() == '\\') fail("line continuation '\\' is not read by raycode");
-      // Split into the keyword and its arguments; long faces spill into `many`.
-      size_t n = 0;
+      // Split into the keyword and its arguments; long faces spill into `many`. A comment's
+      // bytes are checked too, not kept.
+      size_t n = 0, i = at;
       many.clear();
       sv key;
-      while (i < l.size()) {
+      bool comment = false;
+      char last = 0;
+      for (;;) {
+        while (i < size && cls(i) == 1) ++i;
+        if (i == size) break;
+        const uint8_t c = cls(i);
+        if (c == 2) break;
+        if (c == 3) {
+          if (i + 1 == size || data[i + 1] == '\n') {
+            ++i;
+            break;
+          }
+          bad_byte(i);
+        }
+        if (c == 4) bad_byte(i);
         const size_t s = i;
-        while (i < l.size() && l[i] != ' ' && l[i] != '\t') ++i;
-        const sv t = l.substr(s, i - s);
-        if (key.empty()) key = t;
-        else if (n < kMaxTokens) tok[n++] = t;
-        else {
+        while (i < size && cls(i) == 0) ++i;
+        const sv t(data + s, i - s);
+        last = data[i - 1];
+        if (key.empty()) {
+          key = t;
+          comment = t[0] == '#';
+        } else if (comment) {
+        } else if (n < kMaxTokens) {
+          tok[n++] = t;
+        } else {
           if (many.empty()) many.assign(tok, tok + n);
           many.push_back(t);
         }
-        while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
       }
-      if (key == "o" || key == "g" || key == "usemtl" || key == "mtllib") {
-        statement(key, tok, n);  // names: any text
-      } else if (many.empty()) {
-        statement(key, tok, n);
-      } else {
-        statement(key, many.data(), many.size());
-      }
+      at = i < size ? i + 1 : size;
+      if (key.empty() || comment) continue;
+      if (last == '\\') fail("line continuation '\\' is not read by raycode");
+      if (many.empty()) statement(key, tok, n);
+      else statement(key, many.data(), many.size());
     }
   }
 };
