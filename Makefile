@@ -60,7 +60,7 @@ test-sanitize: | deps
 # all threads, and one Accel built in parallel and traced from many threads at once. oneTBB's
 # synchronization reaches TSan through the ITT collector of tests/tsan/; any report fails.
 TSAN_BUILD ?= build/tsan
-TSAN_TARGETS := test_build test_sbvh test_traversal test_stackless raycode_tbb_itt_to_tsan
+TSAN_TARGETS := test_build test_sbvh test_traversal test_stackless_traversal raycode_tbb_itt_to_tsan
 TSAN_TESTS := ^(Build[.](EveryBuilderValidOnAdversarialScenes|EpoMatchesBruteForce|SahDeterministicAcrossThreadCounts|SahConfigRespected)|Sbvh[.](SameTreeWhateverTheThreadCount|BigTrianglesAmongSmallOnes)|Traversal[.]OneAccelTracedFromManyThreadsAtOnce|StacklessTraversal[.]StackRandomIsReproduciblePerSeed)$$
 TSAN_ENV := INTEL_LIBITTNOTIFY64=$(abspath $(TSAN_BUILD))/lib/libraycode_tbb_itt_to_tsan.so INTEL_ITTNOTIFY_GROUPS=sync \
             TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(abspath tests/tsan/suppressions.txt)

@@ -50,17 +50,17 @@ double time_build(const Scene& scene, Builder b, uint32_t threads, uint32_t repe
   return best;
 }
 
-// The layouts of an accel, named by the methods that traverse them.
-struct LayoutName {
-  const char* name;
-  Method method;
-};
-constexpr LayoutName kLayouts[] = {{"bvh32 (stack-*)", Method::StackDist},
-                                   {"skip-fixed", Method::SkipFixed},
-                                   {"skip-random", Method::SkipRandom},
-                                   {"raycode-axis (hapala)", Method::RaycodeAxis},
-                                   {"raycode-geo", Method::RaycodeGeo},
-                                   {"raycode-sib", Method::RaycodeSib}};
+// Bytes of every layout of the table (layout_id.hpp) in an accel, by layout id: nodes only, the
+// wide leaf blocks (wide-blocks) being the wide layouts' triangle data. A layout that was not
+// made, or is past its limits, has 0.
+std::vector<std::pair<std::string, uint64_t>> layout_bytes_by_id(const Accel& acc) {
+  std::vector<std::pair<std::string, uint64_t>> v;
+  for_each_layout([&](auto tag) {
+    constexpr Layout l = decltype(tag)::value;
+    v.push_back({layout_name(l), uint64_t(acc.nodes<l>().size()) * node_bytes(l)});
+  });
+  return v;
+}
 
 int run_info(const InfoArgs& a) {
   std::vector<Builder> builders;
@@ -101,7 +101,7 @@ int run_info(const InfoArgs& a) {
       fmt::print("{:<8} build time (best of {}){}\n", "", a.repeat, line);
     }
     jb["layout_bytes"] = nlohmann::json::object();
-    for (const LayoutName& l : kLayouts) jb["layout_bytes"][l.name] = acc.layout_bytes(l.method);
+    for (const auto& [id, bytes] : layout_bytes_by_id(acc)) jb["layout_bytes"][id] = bytes;
     jb["triangle_bytes"] = acc.ref_tris.size() * sizeof(Triangle) + acc.ref_prims.size() * sizeof(uint32_t);
     j["builders"].push_back(jb);
     accels.emplace_back(bd, std::move(acc));
@@ -111,9 +111,9 @@ int run_info(const InfoArgs& a) {
   fmt::print("{:<22}", "layout");
   for (const auto& [bd, acc] : accels) fmt::print(" {:>14}", builder_id(bd));
   fmt::print("\n");
-  for (const LayoutName& l : kLayouts) {
-    fmt::print("{:<22}", l.name);
-    for (const auto& [bd, acc] : accels) fmt::print(" {:>14}", acc.layout_bytes(l.method));
+  for (size_t k = 0; k < kLayoutCount - 1; ++k) {
+    fmt::print("{:<22}", layout_bytes_by_id(accels.front().second)[k].first);
+    for (const auto& [bd, acc] : accels) fmt::print(" {:>14}", layout_bytes_by_id(acc)[k].second);
     fmt::print("\n");
   }
   // The method table's columns, one object per method (brute first).

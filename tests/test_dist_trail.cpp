@@ -1,9 +1,7 @@
-// dist-trail (include/raycode/traverse/dist_trail.hpp): the claim that it is stack-dist without
-// the stack. For every ray it visits the same nodes in the same order as stack-dist, finds the
-// same hit, and tests stack-dist's boxes in stack-dist's order plus re-tests of boxes it tested
-// before (the stale pending siblings); its counters are consistent; the depth limit of its
-// registers is a clear error; its loops end on corrupted layouts. (Against brute for every
-// builder × mode: tests/test_traversal.cpp, which runs every method.)
+// dist-trail (traverse/dist_trail.hpp) is stack-dist without the stack: for every ray it visits
+// stack-dist's nodes in its order, finds the same hit, and tests stack-dist's boxes in its order
+// plus re-tests of stale pending siblings; its counters are consistent, its register depth limit
+// is a clear error, its loops end on corrupted layouts. (Against brute: tests/test_traversal.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -51,3 +51,33 @@ def mixed_rays(raycode, scene, n=3000, seed=3):
     rnd[:, 4:7] = d
     rnd[:, 7] = np.where(rng.uniform(size=m) < 0.5, np.inf, rng.uniform(0.3, 2.0, m))
     return np.ascontiguousarray(np.concatenate([prim, inside, rnd]).astype(np.float32))
+
+
+# The scene, accel, rays and brute-force hits that test_module.py and test_module_inputs.py share
+# (pytest fixtures: a test module imports the ones it uses).
+MODULE_SCENE = "proc:spheres:3000"
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return import_raycode().Scene.load(MODULE_SCENE)
+
+
+@pytest.fixture(scope="module")
+def accel(scene):
+    return import_raycode().build(scene, "sah")
+
+
+@pytest.fixture(scope="module")
+def rays(scene):
+    return mixed_rays(import_raycode(), scene)
+
+
+@pytest.fixture(scope="module")
+def brute(accel, rays):
+    return accel.trace(rays, method="brute", threads=1)
+
+
+def bits(a):
+    """The bytes of an array, for bit-for-bit comparisons (NaN and -0 included)."""
+    return np.ascontiguousarray(a).view(np.uint8)
