@@ -39,8 +39,9 @@ const Command* parse_command_line(CliApp& cli, int argc, const char* const* argv
     exit_code = cli.app.exit(e);
     return nullptr;
   } catch (const CLI::ParseError& e) {
+    // Exit 1 like every other error (README), not CLI11's per-kind codes (104-114).
     print_error(fmt::format("{} (run with --help for usage)", e.what()));
-    exit_code = e.get_exit_code() != 0 ? e.get_exit_code() : 1;
+    exit_code = 1;
     return nullptr;
   }
   for (const auto& c : cli.commands)

@@ -79,7 +79,9 @@ int run_bench(const BenchArgs& a) {
   if (kinds.empty() && !a.octant_dirs) throw Error("--kinds is empty and no --octant-dirs");
   std::vector<uint32_t> threads;
   for (uint32_t t : parse_threads_list(a.threads_list)) threads.push_back(resolve_threads(t));
-  if (a.repeat == 0) throw Error("--repeat must be at least 1");
+  check_ray_grid(a.width, a.height);
+  (void)a.camera.camera(Box3f::empty());  // malformed camera options
+  if (!a.json.empty()) check_outputs({{"--json", a.json}}, scene_inputs(a.scene, "scene"));
   const Scene scene = load_scene_cli(a.scene);
   // The layouts of the methods run, and the standard one for the oracle and the secondary rays.
   std::vector<Method> layouts_for = listed;
@@ -262,19 +264,20 @@ int run_bench(const BenchArgs& a) {
 Command add_bench_command(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   CLI::App* sub = app.add_subcommand("bench", "Rays/s and counters per method and ray kind, with Embree 3 when built in");
-  sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  add_file_option(sub, "scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--methods", a->methods, "Method ids, comma-separated, or all (= every method but brute)");
   sub->add_option("--kinds", a->kinds, "Ray kinds, comma-separated (default primary,diffuse,inside; \"\" for none)");
   sub->add_flag("--octant-dirs", a->octant_dirs,
                 "Also dir rays along the 8 octant diagonals (±1,±1,±1), width x height each");
-  sub->add_option("--width", a->width, "Rays per kind: width x height (default 256)");
-  sub->add_option("--height", a->height, "(default 256)");
+  add_count_option(sub, "--width", a->width, "Rays per kind: width x height (default 256)", 1);
+  add_count_option(sub, "--height", a->height, "(default 256)", 1);
   sub->add_option("--threads-list", a->threads_list, "Thread counts to time, e.g. 1,all (default)");
-  sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
-  sub->add_option("--json", a->json, "Write all results as JSON to this file");
+  add_count_option(sub, "--repeat", a->repeat,
+                   "Timed repeats after one warm-up; the best counts (default 3)", 1, kMaxRepeats);
+  add_file_option(sub, "--json", a->json, "Write all results as JSON to this file");
   a->camera.add_to(sub, "Camera of primary and secondary rays,");
-  sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
+  add_count_option(sub, "--seed", a->seed, "Seed of the ray sets (default 1)");
   add_wide_isa_option(sub, a->isa);
   sub->add_flag("--no-embree", a->no_embree, "Leave out the Embree rows");
   sub->add_flag("--warp-model", a->warp_model,

@@ -66,6 +66,9 @@ int run_info(const InfoArgs& a) {
   std::vector<Builder> builders;
   if (a.builder == "all") builders = {Builder::Sah, Builder::Median, Builder::Sbvh};
   else builders = {parse_builder(a.builder)};
+  std::vector<uint32_t> threads_list;
+  if (!a.threads_list.empty()) threads_list = parse_threads_list(a.threads_list);
+  if (!a.json.empty()) check_outputs({{"--json", a.json}}, scene_inputs(a.scene, "scene"));
   const Scene scene = load_scene_cli(a.scene);
   const Box3f b = scene.bounds();
   fmt::print("scene      {}\n", scene.name);
@@ -92,7 +95,7 @@ int run_info(const InfoArgs& a) {
       // The builder alone, best of --repeat, per thread count (median is single-threaded).
       jb["build_ms_by_threads"] = nlohmann::json::object();
       std::string line;
-      for (uint32_t th : parse_threads_list(a.threads_list)) {
+      for (uint32_t th : threads_list) {
         const double ms = time_build(scene, bd, th, a.repeat);
         const std::string key = th == 0 ? "all" : std::to_string(th);
         jb["build_ms_by_threads"][key] = ms;
@@ -125,13 +128,14 @@ int run_info(const InfoArgs& a) {
 Command add_info_command(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* sub = app.add_subcommand("info", "Scene and BVH statistics per builder");
-  sub->add_option("scene", args->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  add_file_option(sub, "scene", args->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--builder", args->builder, "sah, median, sbvh or all (default sah)");
   sub->add_flag("--epo", args->epo, "Also compute EPO (a second pass over the tree)");
-  sub->add_option("--json", args->json, "Write the statistics as JSON to this file");
+  add_file_option(sub, "--json", args->json, "Write the statistics as JSON to this file");
   sub->add_option("--threads-list", args->threads_list,
                   "Also time each builder alone on these thread counts, e.g. 1,2,all");
-  sub->add_option("--repeat", args->repeat, "Builds per timing; the best counts (default 3)");
+  add_count_option(sub, "--repeat", args->repeat, "Builds per timing; the best counts (default 3)",
+                   1, kMaxRepeats);
   return {sub, [args] { return run_info(*args); }};
 }
 

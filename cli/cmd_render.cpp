@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cmath>
 #include <numeric>
+#include <limits>
 #include <optional>
 
 #include "common.hpp"
@@ -45,15 +46,13 @@ int run_render(const RenderArgs& a) {
   // Every option is checked before the scene is loaded.
   if (!ends_with_png(a.out))
     throw Error(fmt::format("--out {}: the image must be a .png file", a.out));
-  check_output_path(a.out);
+  check_outputs({{"--out", a.out}}, scene_inputs(a.scene, "scene"));
   if (a.method.find(',') != std::string::npos || a.method == "all")
     throw Error(fmt::format("--method {}: render takes one method id", a.method));
   const Method method = parse_method(a.method);
   const Builder builder = parse_builder(a.builder);
   std::optional<HeatQuantity> heat;
   if (!a.heat.empty()) heat = parse_heat_quantity(a.heat);
-  if (a.scale_max && !(std::isfinite(*a.scale_max) && *a.scale_max > 0.f))
-    throw Error(fmt::format("--scale-max must be finite and positive, not {}", *a.scale_max));
   if (a.scale_max && !heat) throw Error("--scale-max is for heat maps: give --heat too");
   const uint32_t threads = parse_thread_count(a.threads, "--threads");
   // The limits of the rays (check_ray_grid: the AO rays count too) and of the PNG file.
@@ -111,20 +110,24 @@ Command add_render_command(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
   CLI::App* sub =
       app.add_subcommand("render", "Render the shaded image or a heat map of the counters (.png)");
-  sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
-  sub->add_option("--out", a->out, "Output image (.png)")->required();
+  add_file_option(sub, "scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  add_file_option(sub, "--out", a->out, "Output image (.png)")->required();
   a->camera.add_to(sub);
-  sub->add_option("--width", a->width, "Image width (default 640)");
-  sub->add_option("--height", a->height, "Image height (default 480)");
+  add_count_option(sub, "--width", a->width, "Image width (default 640)", 1);
+  add_count_option(sub, "--height", a->height, "Image height (default 480)", 1);
   sub->add_option("--method", a->method, "Method id tracing the image (default stack-dist)");
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--heat", a->heat,
                   "box_tests, node_visits or tri_tests: a heat map of that counter per primary ray "
                   "(the counting run of --method) instead of the shaded image");
-  sub->add_option("--scale-max", a->scale_max,
+  add_checked_option(
+      sub, "--scale-max",
+      [a](const std::string& t) {
+        a->scale_max = parse_real(t, "--scale-max", 0.f, std::numeric_limits<float>::infinity());
+      },
                   "Heat map: the counter value at the top of the colour scale (default the 99th "
                   "percentile, at least 1; values above it saturate)");
-  sub->add_option("--ao-samples", a->ao_samples,
+  add_count_option(sub, "--ao-samples", a->ao_samples,
                   "Shaded image: ambient-occlusion rays per pixel (default 16; 0 = none)");
   sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");
   return {sub, [a] { return run_render(*a); }};

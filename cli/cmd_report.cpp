@@ -61,13 +61,9 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
   for (const std::string& spec : specs)
     if (spec.rfind("proc:", 0) != 0) check_input_file(spec);
   (void)a.camera.camera(Box3f::empty());  // malformed camera options
-  std::error_code ec;
-  fs::create_directories(fs::path(a.out) / "img", ec);
-  if (ec) throw Error(fmt::format("--out {}: cannot create the folder: {}", a.out, ec.message()));
-  check_output_path(fs::path(a.out) / "results.json");
-  check_output_path(fs::path(a.out) / "img" / "probe.png");
   const std::string python = report_python();
   check_report_python(python);
+  ReportFolder folder(a.out);
   std::vector<ReportScene> inputs;
   for (const std::string& spec : specs) {
     ReportScene in{spec, load_scene_cli(spec), {}, {}};
@@ -76,11 +72,12 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
       std::string stem = fs::path(spec).filename().string();
       in.scene.name = stem.substr(0, stem.find('.'));
     }
-    // Two scenes of one name would share image files: number the later ones.
+    // Two scenes of one file stem ("a b", "a_b") would share image files: number the later ones.
     const std::string base = in.scene.name;
-    for (int k = 2; std::any_of(inputs.begin(), inputs.end(),
-                                [&](const ReportScene& o) { return o.scene.name == in.scene.name; });
-         ++k)
+    const auto taken = [&](const ReportScene& o) {
+      return file_stem(o.scene.name) == file_stem(in.scene.name);
+    };
+    for (int k = 2; std::any_of(inputs.begin(), inputs.end(), taken); ++k)
       in.scene.name = fmt::format("{}-{}", base, k);
     if (in.scene.triangles.empty()) throw Error(fmt::format("scene {} has no triangles", spec));
     const Box3f bounds = in.scene.bounds();
@@ -89,6 +86,9 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
     if (a.camera.given()) in.picture = a.camera.camera(bounds);
     inputs.push_back(std::move(in));
   }
+  // Everything is written into the staging folder, which commit() swaps for a.out at the end.
+  folder.start();
+  const std::string out_dir = folder.staging().string();
   std::string gpu_why, embree_why;
   const bool gpu = gpu_available(&gpu_why);
   const bool embree = report_has_embree(&embree_why);
@@ -129,7 +129,7 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
       accels.push_back(build_accel_cli(in.scene, b, layouts_for));
       for (Method m : methods) check_method(accels.back(), m);
       bs.push_back(out_of_memory_is_error(what, [&] {
-        return run_scene_builder(in, accels.back(), methods, z, a.out, a.seed, a.warp_model);
+        return run_scene_builder(in, accels.back(), methods, z, out_dir, a.seed, a.warp_model);
       }));
     }
     std::vector<std::pair<Builder, const Accel*>> timed;
@@ -172,13 +172,13 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
                         {"methods", methods_json},
                         {"method_info", info},
                         {"scenes", scenes}};
-  const std::string results_path = (fs::path(a.out) / "results.json").string();
-  write_json_file(results_path, results.dump(1));
+  write_json_file((fs::path(out_dir) / "results.json").string(), results.dump(1));
   const double measured =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  fmt::print("measurements done in {:.0f} s: {}\n", measured, results_path);
+  fmt::print("measurements done in {:.0f} s\n", measured);
   std::fflush(stdout);
-  run_report_page(python, a.out);
+  run_report_page(python, out_dir);
+  folder.commit();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fmt::print("report written in {:.0f} s: {}\n", total, (fs::path(a.out) / "index.html").string());
   return 0;
@@ -198,14 +198,14 @@ Command add_report_command(CLI::App& app) {
   sub->add_option("--builder", a->builders, "Builders, comma-separated (default sah,sbvh)");
   sub->add_option("--methods", a->methods,
                   "Method ids, comma-separated, or all (= every method but brute)");
-  sub->add_option("--out", a->out, "Output folder (default out/report)");
+  add_file_option(sub, "--out", a->out, "Output folder (default out/report)");
   sub->add_flag("--quick", a->quick,
                 "Fewer and smaller ray sets (the default study in under 5 minutes on 2 cores)");
   sub->add_option(
       "--inside", a->inside,
       "A further origin x,y,z for the inside rays (repeatable; the centre is always one)");
   a->camera.add_to(sub, "Picture camera");
-  sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
+  add_count_option(sub, "--seed", a->seed, "Seed of the ray sets (default 1)");
   sub->add_flag("--warp-model", a->warp_model,
                 "Also the warp model of the speed rays per method (docs/warp-model.md)");
   return {sub, [a] {

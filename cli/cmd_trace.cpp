@@ -35,16 +35,6 @@ std::string method_out_path(const std::string& out, Method m) {
   return p.string() + "." + std::string(method_id(m)) + ext;
 }
 
-// Whether two output names are one file: the same path once made absolute and normal, or
-// (both existing) the same inode through links.
-bool same_output(const std::string& a, const std::string& b) {
-  namespace fs = std::filesystem;
-  std::error_code ea, eb, ee;
-  const fs::path pa = fs::weakly_canonical(fs::absolute(a), ea), pb = fs::weakly_canonical(fs::absolute(b), eb);
-  if (!ea && !eb && pa == pb) return true;
-  return fs::equivalent(a, b, ee);
-}
-
 int run_trace(const TraceArgs& a) {
   if (a.device != "cpu" && a.device != "gpu")
     throw Error(fmt::format("unknown device '{}' (valid: cpu, gpu)", a.device));
@@ -54,22 +44,18 @@ int run_trace(const TraceArgs& a) {
   for (Method m : methods) check_runs_on(m, dev);  // before anything is read
   const Builder builder = parse_builder(a.builder);
   const HitMode mode = parse_hit_mode(a.mode);
-  if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const uint32_t threads_opt = parse_thread_count(a.threads, "--threads");
   const WideIsa isa = parse_cli_wide_isa(a.isa);
   if (std::string why; on_gpu && !gpu_available(&why)) throw Error("--device gpu: " + why);
-  // The outputs are checked before any work: distinct paths, folders that can take them.
-  std::vector<std::string> outputs;
+  // The outputs are checked before any work: folders that take them, and no output that is an
+  // input or another output.
+  std::vector<NamedFile> outputs, inputs = scene_inputs(a.scene, "--scene");
+  inputs.push_back({"--rays", a.rays});
   if (!a.out.empty())
-    for (Method m : methods) outputs.push_back(methods.size() == 1 ? a.out : method_out_path(a.out, m));
-  if (!a.stats.empty()) outputs.push_back(a.stats);
-  for (size_t i = 0; i < outputs.size(); ++i) {
-    check_output_path(outputs[i]);
-    for (size_t j = 0; j < i; ++j)
-      if (same_output(outputs[i], outputs[j]))
-        throw Error(fmt::format("{} and {} are the same file (give --out and --stats different names)",
-                                outputs[j], outputs[i]));
-  }
+    for (Method m : methods)
+      outputs.push_back({"--out", methods.size() == 1 ? a.out : method_out_path(a.out, m)});
+  if (!a.stats.empty()) outputs.push_back({"--stats", a.stats});
+  check_outputs(outputs, inputs);
   const std::vector<Ray> rays = read_rays_npy(a.rays);
   check_rays(rays);
   const Scene scene = load_scene_cli(a.scene);
@@ -124,7 +110,7 @@ int run_trace(const TraceArgs& a) {
                                  : "");
     fmt::print("{:<13} {} rays  {} hits  {:.4f} s  {:.3f} Mrays/s ({} threads){}\n", method_id(m),
                rays.size(), hit_count, s.seconds, s.rays_per_s() * 1e-6, threads, counters);
-    if (!a.out.empty()) pending.push_back(prepare_hits_npy(outputs[pending.size()], hits));
+    if (!a.out.empty()) pending.push_back(prepare_hits_npy(outputs[pending.size()].path, hits));
     all.push_back(to_json(s));
   }
   if (!a.stats.empty()) pending.push_back(prepare_json_file(a.stats, (methods.size() == 1 ? all[0] : all).dump(2)));
@@ -137,8 +123,8 @@ int run_trace(const TraceArgs& a) {
 Command add_trace_command(CLI::App& app) {
   auto a = std::make_shared<TraceArgs>();
   CLI::App* sub = app.add_subcommand("trace", "Trace a rays file, write hits and stats");
-  sub->add_option("--scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
-  sub->add_option("--rays", a->rays, "Rays file (.npy float32 (N, 8))")->required();
+  add_file_option(sub, "--scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  add_file_option(sub, "--rays", a->rays, "Rays file (.npy float32 (N, 8))")->required();
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--method", a->method,
                   "Method id, a comma-separated list, or all (= every method of the device but "
@@ -149,13 +135,14 @@ Command add_trace_command(CLI::App& app) {
   sub->add_option("--device", a->device,
                   "cpu or gpu (CUDA; the same traversal headers; with gpu, --count runs the "
                   "counting kernel; gpu-stack-aila runs on the GPU only)");
-  sub->add_option("--repeat", a->repeat, "Timed repeats after one warm-up; the best counts (default 3)");
-  sub->add_option("--seed", a->seed, "stack-random's per-ray order seed (default 1)");
+  add_count_option(sub, "--repeat", a->repeat,
+                   "Timed repeats after one warm-up; the best counts (default 3)", 1, kMaxRepeats);
+  add_count_option(sub, "--seed", a->seed, "stack-random's per-ray order seed (default 1)");
   add_wide_isa_option(sub, a->isa);
   sub->add_flag("--count", a->count, "Also run the counting build: per-ray counters and the oracle");
   sub->add_flag("--epo", a->epo, "Compute the tree's EPO for the stats");
-  sub->add_option("--out", a->out, "Hits file (.npy)");
-  sub->add_option("--stats", a->stats, "Stats JSON file");
+  add_file_option(sub, "--out", a->out, "Hits file (.npy)");
+  add_file_option(sub, "--stats", a->stats, "Stats JSON file");
   return {sub, [a] { return run_trace(*a); }};
 }
 

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 
 #include "progress.hpp"
 #include "raycode/core/error.hpp"
+#include "raycode/stats.hpp"
 #include "raycode/trace.hpp"
 
 namespace raycode::cli {
@@ -49,7 +51,87 @@ std::vector<Method> parse_cli_methods(const std::string& list, Device device) {
   return parse_method_list(list);
 }
 
-uint32_t parse_thread_count(const std::string& text, const std::string& option) {
+uint64_t parse_count(const std::string& text, const std::string& option, uint64_t lo,
+                     uint64_t hi) {
+  uint64_t n = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  // from_chars takes no sign, no space and no exponent, so "-1", "+1" and "1e23" stop here.
+  if (text.empty() || ptr != text.data() + text.size() ||
+      (ec != std::errc() && ec != std::errc::result_out_of_range))
+    throw Error(fmt::format("{}: '{}' is not a whole number", option, text));
+  if (ec == std::errc::result_out_of_range || n < lo || n > hi)
+    throw Error(fmt::format("{}: {} is out of range ({} to {})", option, text, lo, hi));
+  return n;
+}
+
+float parse_real(const std::string& text, const std::string& option, float lo, float hi) {
+  char* end = nullptr;
+  const float v = std::strtof(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+    throw Error(fmt::format("{}: '{}' is not a finite number", option, text));
+  if (!(v > lo && v < hi))
+    throw Error(fmt::format("{}: {} is out of range (more than {:g}, less than {:g})", option, text,
+                            lo, hi));
+  return v;
+}
+
+CLI::Option* add_checked_option(CLI::App* sub, const std::string& name,
+                                std::function<void(const std::string&)> set,
+                                const std::string& help) {
+  return sub->add_option_function<std::string>(
+      name,
+      [set = std::move(set)](const std::string& t) {
+        // A parse error of CLI11, so that parse_command_line reports it like its own (app.hpp).
+        try {
+          set(t);
+        } catch (const Error& e) {
+          throw CLI::ValidationError(e.what());
+        }
+      },
+      help);
+}
+
+void add_count_option(CLI::App* sub, const std::string& name, uint32_t& value,
+                      const std::string& help, uint64_t lo, uint64_t hi) {
+  hi = std::min<uint64_t>(hi, UINT32_MAX);
+  add_checked_option(
+      sub, name,
+      [&value, name, lo, hi](const std::string& t) { value = uint32_t(parse_count(t, name, lo, hi)); },
+      help);
+}
+
+void add_count_option(CLI::App* sub, const std::string& name, uint64_t& value,
+                      const std::string& help, uint64_t lo, uint64_t hi) {
+  add_checked_option(
+      sub, name, [&value, name, lo, hi](const std::string& t) { value = parse_count(t, name, lo, hi); },
+      help);
+}
+
+void add_real_option(CLI::App* sub, const std::string& name, float& value,
+                     const std::string& help, float lo, float hi) {
+  add_checked_option(
+      sub, name, [&value, name, lo, hi](const std::string& t) { value = parse_real(t, name, lo, hi); },
+      help);
+}
+
+CLI::Option* add_file_option(CLI::App* sub, const std::string& name, std::string& value,
+                             const std::string& help) {
+  return add_checked_option(
+      sub, name,
+      [&value, name](const std::string& t) {
+        if (t.empty()) throw Error(fmt::format("{}: the name is empty", name));
+        value = t;
+      },
+      help);
+}
+
+std::vector<NamedFile> scene_inputs(const std::string& spec, const std::string& option) {
+  if (spec.rfind("proc:", 0) == 0) return {};
+  return {{option, spec}};
+}
+
+// A count of at most kMaxThreads, not yet capped at the cores.
+static uint32_t parse_thread_number(const std::string& text, const std::string& option) {
   uint64_t n = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
   if (ptr != text.data() + text.size() ||
@@ -61,18 +143,40 @@ uint32_t parse_thread_count(const std::string& text, const std::string& option) 
   return uint32_t(n);
 }
 
+static void note_capped(const std::string& option, const std::string& asked, uint32_t cores) {
+  std::fprintf(stderr, "raycode: note: %s %s: capped at the %u cores of this machine\n",
+               option.c_str(), asked.c_str(), cores);
+}
+
+uint32_t parse_thread_count(const std::string& text, const std::string& option) {
+  const uint32_t n = parse_thread_number(text, option);
+  const uint32_t cores = resolve_threads(0);
+  if (n <= cores) return n;
+  note_capped(option, text, cores);
+  return cores;
+}
+
 std::vector<uint32_t> parse_threads_list(const std::string& list) {
+  const std::string option = "--threads-list";
+  const uint32_t cores = resolve_threads(0);
   std::vector<uint32_t> out;
+  bool capped = false;
   for (const std::string& p : split_commas(list)) {
-    if (p == "all") {
-      out.push_back(0);
-      continue;
+    uint32_t n = 0;
+    if (p != "all") {
+      if (p.empty() || p.find_first_not_of("0123456789") != std::string::npos ||
+          p.find_first_not_of('0') == std::string::npos)
+        throw Error(fmt::format("{}: '{}' is not a positive thread count or 'all'", option, p));
+      n = parse_thread_number(p, option);
+      if (n > cores) {
+        n = cores;
+        capped = true;
+      }
     }
-    if (p.empty() || p.find_first_not_of("0123456789") != std::string::npos ||
-        p.find_first_not_of('0') == std::string::npos)
-      throw Error(fmt::format("--threads-list: '{}' is not a positive thread count or 'all'", p));
-    out.push_back(parse_thread_count(p, "--threads-list"));
+    const auto same = [&](uint32_t t) { return (t ? t : cores) == (n ? n : cores); };
+    if (std::none_of(out.begin(), out.end(), same)) out.push_back(n);
   }
+  if (capped) note_capped(option, list, cores);
   return out;
 }
 
@@ -157,7 +261,8 @@ void CameraOptions::add_to(CLI::App* sub, const std::string& whose) {
   sub->add_option("--eye", eye, whose + " position x,y,z (default: from the scene bounds)");
   sub->add_option("--at", at, whose + " target x,y,z (default: the bounds' centre)");
   sub->add_option("--up", up, whose + " up x,y,z (default 0,1,0)");
-  sub->add_option("--fov", fov, whose + " vertical field of view in degrees (default 65)");
+  add_real_option(sub, "--fov", fov, whose + " vertical field of view in degrees (default 65)", 0.f,
+                  180.f);
 }
 
 Camera CameraOptions::camera(const Box3f& bounds) const {

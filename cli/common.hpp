@@ -33,6 +33,31 @@ Command add_bench_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_report_command(CLI::App& app);
 
+// The one way options take numbers and file names: bound through these, a value is checked as
+// the command line is parsed, and a bad one is a parse error naming the option (one line,
+// exit 1) before any work. The parse_* functions are the checks themselves (Error on failure).
+// The most timed repeats an option takes (--repeat).
+inline constexpr uint32_t kMaxRepeats = 100000;
+// An option whose value `set` checks and stores, throwing Error for a bad one.
+CLI::Option* add_checked_option(CLI::App* sub, const std::string& name,
+                                std::function<void(const std::string&)> set,
+                                const std::string& help);
+// Whole numbers: decimal digits only, in [lo, hi] ("-1", "2^64", "1e23", "1.5" are refused).
+uint64_t parse_count(const std::string& text, const std::string& option, uint64_t lo, uint64_t hi);
+void add_count_option(CLI::App* sub, const std::string& name, uint32_t& value,
+                      const std::string& help, uint64_t lo = 0, uint64_t hi = UINT32_MAX);
+void add_count_option(CLI::App* sub, const std::string& name, uint64_t& value,
+                      const std::string& help, uint64_t lo = 0, uint64_t hi = UINT64_MAX);
+// Finite numbers strictly between lo and hi.
+float parse_real(const std::string& text, const std::string& option, float lo, float hi);
+void add_real_option(CLI::App* sub, const std::string& name, float& value,
+                     const std::string& help, float lo, float hi);
+// A file name (or a scene spec): given, it must not be empty.
+CLI::Option* add_file_option(CLI::App* sub, const std::string& name, std::string& value,
+                             const std::string& help);
+// The input file of a scene spec, or none for proc:NAME (for check_outputs).
+std::vector<NamedFile> scene_inputs(const std::string& spec, const std::string& option);
+
 // "x,y,z" → Vec3f; throws Error naming the option on anything else.
 Vec3f parse_vec3(const std::string& text, const std::string& option);
 
@@ -51,13 +76,16 @@ struct CameraOptions {
 // name it to run it), otherwise comma-separated ids (parse_method's errors; a GPU-only method
 // named for the CPU is check_method's error).
 std::vector<Method> parse_cli_methods(const std::string& list, Device device = Device::Cpu);
-// A thread count (0 = all cores) of at most kMaxThreads; throws Error naming the option.
+// A thread count (0 = all cores) of at most kMaxThreads; throws Error naming the option. A count
+// above this machine's cores is capped at them with a one-line note on stderr: more threads
+// than cores only oversubscribe them (oneTBB warns and runs many times slower).
 uint32_t parse_thread_count(const std::string& text, const std::string& option);
 // --isa of trace and bench: the wide methods' instruction set (WideIsa); an unknown one or one
 // this CPU lacks is an Error before any work.
 void add_wide_isa_option(CLI::App* sub, std::string& isa);
 WideIsa parse_cli_wide_isa(const std::string& text);
-// Comma-separated positive thread counts; "all" = 0 (all cores).
+// Comma-separated positive thread counts; "all" = 0 (all cores). Capped like
+// parse_thread_count (one note for the list); a count that capping repeats is kept once.
 std::vector<uint32_t> parse_threads_list(const std::string& list);
 std::vector<std::string> split_commas(const std::string& list);
 

@@ -2,7 +2,9 @@
 // The parts of `raycode report` (docs/report.md): cmd_report.cpp checks the inputs and writes
 // results.json, report_scene.cpp runs the counting experiments of one scene × builder,
 // report_speed.cpp times every builder × method of a scene (and Embree) in interleaved rounds,
-// report_page.cpp has Python's raycode.report draw the page.
+// report_page.cpp has Python's raycode.report draw the page, report_folder.cpp swaps the folder
+// into place.
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -32,6 +34,32 @@ struct ReportScene {
   std::vector<std::pair<std::string, Vec3f>> inside;  // label, origin
   std::optional<Camera> picture;  // chosen with the first builder's accel when not given
   std::string picture_choice = "given";
+};
+
+// A name usable in a file name: letters, digits, '-' and '_' kept, anything else '_'. Scenes
+// are told apart by it (cmd_report numbers a scene whose stem an earlier one has).
+std::string file_stem(const std::string& name);
+
+// The --out folder, changed as a whole. The constructor checks it before any work: a new
+// folder (its parents are created), an empty one or one that holds a report (results.json);
+// it also removes the staging folders of dead runs. start() makes the staging folder beside it
+// (DIR.tmp-PID-N, with img/), which the run writes; commit() moves the entries of DIR that are
+// not the report's into it and swaps it for DIR in one rename (renameat2 RENAME_EXCHANGE). The
+// destructor removes the staging folder (or, after commit, the old report).
+class ReportFolder {
+ public:
+  explicit ReportFolder(const std::string& out);
+  ReportFolder(const ReportFolder&) = delete;
+  ReportFolder& operator=(const ReportFolder&) = delete;
+  ~ReportFolder();
+  void start();
+  const std::filesystem::path& staging() const { return staging_; }
+  void commit();
+
+ private:
+  std::string named_;
+  std::filesystem::path dir_, staging_;
+  bool existed_ = false;
 };
 
 nlohmann::json vec_json(Vec3f v);

@@ -30,18 +30,6 @@ json camera_json(const Camera& c) {
       {"eye", vec_json(c.eye)}, {"at", vec_json(c.at)}, {"up", vec_json(c.up)}, {"fov", c.fov_deg}};
 }
 
-namespace {
-
-// A name usable in a file name: letters, digits, '-' and '_' kept, anything else '_'.
-std::string file_stem(const std::string& name) {
-  std::string s = name;
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-  return s;
-}
-
-}  // namespace
-
 Camera outside_camera(const Box3f& b) {
   Camera c;
   c.fov_deg = 50.f;
