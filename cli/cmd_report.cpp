@@ -61,9 +61,9 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
   for (const std::string& spec : specs)
     if (spec.rfind("proc:", 0) != 0) check_input_file(spec);
   (void)a.camera.camera(Box3f::empty());  // malformed camera options
+  ReportFolder folder(a.out);
   const std::string python = report_python();
   check_report_python(python);
-  ReportFolder folder(a.out);
   std::vector<ReportScene> inputs;
   for (const std::string& spec : specs) {
     ReportScene in{spec, load_scene_cli(spec), {}, {}};

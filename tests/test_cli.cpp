@@ -16,55 +16,18 @@
 #include "raycode/raygen.hpp"
 #include "raycode/render.hpp"
 #include "raycode/trace.hpp"
+#include "cli_run.hpp"
 #include "support.hpp"
 
 using namespace raycode;
+using test::expect_clean_failure;
+using test::RunResult;
+using test::q;
+using test::run_cli;
+using test::slurp;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct RunResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs the CLI with `args` (already shell-quoted where needed), capturing stdout and stderr.
-RunResult run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-// Built by appending: GCC 12 warns falsely (-Wrestrict) about "'" + std::string&&.
-std::string q(const fs::path& p) {
-  std::string s = "'";
-  s += p.string();
-  s += '\'';
-  return s;
-}
-
-// Exit non-zero, exactly one line on stderr, starting "raycode: error:" and naming `word`.
-void expect_clean_failure(const RunResult& r, const std::string& word, const std::string& what) {
-  EXPECT_NE(r.rc, 0) << what;
-  EXPECT_LT(r.rc, 128) << what << ": killed by a signal";
-  EXPECT_EQ(r.err.rfind("raycode: error: ", 0), 0u) << what << ": " << r.err;
-  ASSERT_FALSE(r.err.empty()) << what;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
-  EXPECT_NE(r.err.find(word), std::string::npos) << what << ": '" << word << "' not in: " << r.err;
-}
 
 template <class T>
 std::string raw(const std::vector<T>& v) {
@@ -391,7 +354,7 @@ TEST(Cli, RenderChecksItsInputsBeforeLoading) {
   expect_clean_failure(render("--builder octree --out " + out), "octree", "unknown builder");
   expect_clean_failure(render("--heat parent_steps --out " + out), "box_tests", "unknown heat quantity");
   expect_clean_failure(render("--heat box_tests --scale-max 0 --out " + out), "--scale-max", "zero scale");
-  expect_clean_failure(render("--width 0 --out " + out), "positive", "zero width");
+  expect_clean_failure(render("--width 0 --out " + out), "--width", "zero width");
   expect_clean_failure(render("--width 65536 --height 65536 --out " + out), "too many", "absurd size");
   expect_clean_failure(render("--width 30000 --height 30000 --heat tri_tests --out " + out), "too large",
                        "a PNG past stb's limits");

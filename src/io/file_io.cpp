@@ -115,7 +115,7 @@ fs::path folder_of(const fs::path& p) {
 // A regular or new target: its folder must take a temporary file and the rename.
 void check_target_folder(const fs::path& named, const Target& t) {
   if (t.path.filename().string().size() > NAME_MAX)
-    cannot_write(named, fmt::format("the file name is longer than {} bytes", NAME_MAX));
+    cannot_write(named, fmt::format("file name too long (more than {} bytes)", NAME_MAX));
   const fs::path dir = folder_of(t.path);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) cannot_write(named, fmt::format("no folder {}", dir.string()));
@@ -187,7 +187,7 @@ void check_outputs(const std::vector<NamedFile>& outputs, const std::vector<Name
     if (is_stream(outputs[i].path)) continue;
     for (size_t j = 0; j < i; ++j)
       if (out_ids[j] && *out_ids[j] == *out_ids[i])
-        throw Error(fmt::format("{} {} and {} {} are one file: give each output its own name",
+        throw Error(fmt::format("{} {} and {} {} are the same file: give each output its own name",
                                 outputs[j].option, outputs[j].path.string(), outputs[i].option,
                                 outputs[i].path.string()));
   }
