@@ -10,7 +10,7 @@ CliApp::CliApp()
     : app("raycode: BVH ray tracing with per-node ray codes (stackless traversal)", "raycode") {
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
-  commands = {add_info_command(app), add_rays_command(app), add_trace_command(app),
+  commands = {add_info_command(app),  add_rays_command(app),   add_trace_command(app),
               add_bench_command(app), add_render_command(app), add_report_command(app)};
 }
 

@@ -63,8 +63,9 @@ int run_rays(const RaysArgs& a) {
     fmt::print(" (from {} primary rays; misses spawn none)", uint64_t(o.width) * o.height * o.spp);
   fmt::print("\n");
   if (o.kind == RayKind::Primary || is_secondary(o.kind))
-    fmt::print("camera eye {:g},{:g},{:g} at {:g},{:g},{:g} up {:g},{:g},{:g} fov {:g}\n", cam.eye.x,
-               cam.eye.y, cam.eye.z, cam.at.x, cam.at.y, cam.at.z, cam.up.x, cam.up.y, cam.up.z, cam.fov_deg);
+    fmt::print("camera eye {:g},{:g},{:g} at {:g},{:g},{:g} up {:g},{:g},{:g} fov {:g}\n",
+               cam.eye.x, cam.eye.y, cam.eye.z, cam.at.x, cam.at.y, cam.at.z, cam.up.x, cam.up.y,
+               cam.up.z, cam.fov_deg);
   return 0;
 }
 
@@ -73,17 +74,21 @@ int run_rays(const RaysArgs& a) {
 Command add_rays_command(CLI::App& app) {
   auto a = std::make_shared<RaysArgs>();
   CLI::App* sub = app.add_subcommand("rays", "Generate a ray set (.npy float32 (N, 8))");
-  add_file_option(sub, "scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
-  sub->add_option("--kind", a->kind, "primary, ao, diffuse, shadow, dir or inside (default primary)");
+  add_file_option(sub, "scene", a->scene,
+                  "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  sub->add_option("--kind", a->kind,
+                  "primary, ao, diffuse, shadow, dir or inside (default primary)");
   add_file_option(sub, "--out", a->out, "Output rays file (.npy)")->required();
   a->camera.add_to(sub);
   add_count_option(sub, "--width", a->width, "Image / grid width (default 640)", 1);
   add_count_option(sub, "--height", a->height, "Image / grid height (default 480)", 1);
-  add_count_option(sub, "--spp", a->spp, "primary: samples per pixel, jittered when > 1 (default 1)", 1);
+  add_count_option(sub, "--spp", a->spp,
+                   "primary: samples per pixel, jittered when > 1 (default 1)", 1);
   add_count_option(sub, "--seed", a->seed, "Seed of every random choice (default 1)");
   sub->add_option("--dir", a->dir, "dir: the common direction x,y,z (default 0,-1,0)");
   sub->add_option("--origin", a->origin, "inside: the origin x,y,z (default the bounds' centre)");
-  sub->add_option("--light", a->light, "shadow: point light x,y,z (default above the centre at 90% height)");
+  sub->add_option("--light", a->light,
+                  "shadow: point light x,y,z (default above the centre at 90% height)");
   add_real_option(sub, "--ao-distance", a->ao_distance,
                   "ao: ray length (default 0.1 x the scene diagonal)", 0.f,
                   std::numeric_limits<float>::infinity());

@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <numeric>
 #include <limits>
+#include <numeric>
 #include <optional>
 
 #include "common.hpp"
@@ -110,7 +110,8 @@ Command add_render_command(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
   CLI::App* sub =
       app.add_subcommand("render", "Render the shaded image or a heat map of the counters (.png)");
-  add_file_option(sub, "scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
+  add_file_option(sub, "scene", a->scene,
+                  "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   add_file_option(sub, "--out", a->out, "Output image (.png)")->required();
   a->camera.add_to(sub);
   add_count_option(sub, "--width", a->width, "Image width (default 640)", 1);
@@ -125,10 +126,10 @@ Command add_render_command(CLI::App& app) {
       [a](const std::string& t) {
         a->scale_max = parse_real(t, "--scale-max", 0.f, std::numeric_limits<float>::infinity());
       },
-                  "Heat map: the counter value at the top of the colour scale (default the 99th "
-                  "percentile, at least 1; values above it saturate)");
+      "Heat map: the counter value at the top of the colour scale (default the 99th "
+      "percentile, at least 1; values above it saturate)");
   add_count_option(sub, "--ao-samples", a->ao_samples,
-                  "Shaded image: ambient-occlusion rays per pixel (default 16; 0 = none)");
+                   "Shaded image: ambient-occlusion rays per pixel (default 16; 0 = none)");
   sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");
   return {sub, [a] { return run_render(*a); }};
 }

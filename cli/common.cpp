@@ -51,8 +51,7 @@ std::vector<Method> parse_cli_methods(const std::string& list, Device device) {
   return parse_method_list(list);
 }
 
-uint64_t parse_count(const std::string& text, const std::string& option, uint64_t lo,
-                     uint64_t hi) {
+uint64_t parse_count(const std::string& text, const std::string& option, uint64_t lo, uint64_t hi) {
   uint64_t n = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
   // from_chars takes no sign, no space and no exponent, so "-1", "+1" and "1e23" stop here.
@@ -96,22 +95,24 @@ void add_count_option(CLI::App* sub, const std::string& name, uint32_t& value,
   hi = std::min<uint64_t>(hi, UINT32_MAX);
   add_checked_option(
       sub, name,
-      [&value, name, lo, hi](const std::string& t) { value = uint32_t(parse_count(t, name, lo, hi)); },
+      [&value, name, lo, hi](const std::string& t) {
+        value = uint32_t(parse_count(t, name, lo, hi));
+      },
       help);
 }
 
 void add_count_option(CLI::App* sub, const std::string& name, uint64_t& value,
                       const std::string& help, uint64_t lo, uint64_t hi) {
   add_checked_option(
-      sub, name, [&value, name, lo, hi](const std::string& t) { value = parse_count(t, name, lo, hi); },
-      help);
+      sub, name,
+      [&value, name, lo, hi](const std::string& t) { value = parse_count(t, name, lo, hi); }, help);
 }
 
-void add_real_option(CLI::App* sub, const std::string& name, float& value,
-                     const std::string& help, float lo, float hi) {
+void add_real_option(CLI::App* sub, const std::string& name, float& value, const std::string& help,
+                     float lo, float hi) {
   add_checked_option(
-      sub, name, [&value, name, lo, hi](const std::string& t) { value = parse_real(t, name, lo, hi); },
-      help);
+      sub, name,
+      [&value, name, lo, hi](const std::string& t) { value = parse_real(t, name, lo, hi); }, help);
 }
 
 CLI::Option* add_file_option(CLI::App* sub, const std::string& name, std::string& value,

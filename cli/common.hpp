@@ -50,8 +50,8 @@ void add_count_option(CLI::App* sub, const std::string& name, uint64_t& value,
                       const std::string& help, uint64_t lo = 0, uint64_t hi = UINT64_MAX);
 // Finite numbers strictly between lo and hi.
 float parse_real(const std::string& text, const std::string& option, float lo, float hi);
-void add_real_option(CLI::App* sub, const std::string& name, float& value,
-                     const std::string& help, float lo, float hi);
+void add_real_option(CLI::App* sub, const std::string& name, float& value, const std::string& help,
+                     float lo, float hi);
 // A file name (or a scene spec): given, it must not be empty.
 CLI::Option* add_file_option(CLI::App* sub, const std::string& name, std::string& value,
                              const std::string& help);

@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // What the report and its page write; every other entry of DIR is the user's and is kept.
-constexpr std::string_view kReportEntries[] = {"results.json", "index.html", "findings.json",
-                                               "img", "plots"};
+constexpr std::string_view kReportEntries[] = {"results.json", "index.html", "findings.json", "img",
+                                               "plots"};
 
 bool is_report_entry(const std::string& name) {
   return std::find(std::begin(kReportEntries), std::end(kReportEntries), name) !=
@@ -42,7 +42,8 @@ long staging_pid(const std::string& entry, const std::string& dir_name) {
     return 0;
   const std::string rest = entry.substr(at + 5);
   const size_t dash = rest.find('-');
-  if (dash == std::string::npos || dash == 0 || rest.find_first_not_of("0123456789-") != std::string::npos)
+  if (dash == std::string::npos || dash == 0 ||
+      rest.find_first_not_of("0123456789-") != std::string::npos)
     return 0;
   return std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
 }
@@ -72,8 +73,7 @@ std::string file_stem(const std::string& name) {
 ReportFolder::ReportFolder(const std::string& out) : named_(out) {
   std::error_code ec;
   const fs::path given = fs::absolute(out, ec).lexically_normal();
-  if (ec || given.filename().empty())
-    throw Error(fmt::format("--out {}: not a folder name", out));
+  if (ec || given.filename().empty()) throw Error(fmt::format("--out {}: not a folder name", out));
   if (fs::exists(given, ec)) {
     if (!fs::is_directory(given, ec)) throw Error(fmt::format("--out {}: not a folder", out));
     dir_ = fs::canonical(given, ec);  // a link to a folder: the folder is what changes
@@ -89,8 +89,7 @@ ReportFolder::ReportFolder(const std::string& out) : named_(out) {
   } else {
     dir_ = given;
     fs::create_directories(dir_.parent_path(), ec);
-    if (ec)
-      throw Error(fmt::format("--out {}: cannot create the folder: {}", out, ec.message()));
+    if (ec) throw Error(fmt::format("--out {}: cannot create the folder: {}", out, ec.message()));
   }
   check_output_path(dir_.parent_path() / "probe");  // the staging folder and the swap
   remove_dead_staging(dir_);
@@ -119,22 +118,24 @@ void ReportFolder::commit() {
       const std::string name = e.path().filename().string();
       if (is_report_entry(name) || fs::exists(staging_ / name)) continue;
       fs::rename(e.path(), staging_ / name, ec);
-      if (ec)
-        throw Error(fmt::format("--out {}: cannot keep {}: {}", named_, name, ec.message()));
+      if (ec) throw Error(fmt::format("--out {}: cannot keep {}: {}", named_, name, ec.message()));
     }
     if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, dir_.c_str(), RENAME_EXCHANGE) != 0) {
       // A file system without the atomic exchange: two renames, with a moment of no DIR.
       const fs::path old = temporary_sibling(dir_);
       fs::rename(dir_, old, ec);
       if (!ec) fs::rename(staging_, dir_, ec);
-      if (ec) throw Error(fmt::format("--out {}: cannot put the report in place: {}", named_, ec.message()));
+      if (ec)
+        throw Error(
+            fmt::format("--out {}: cannot put the report in place: {}", named_, ec.message()));
       staging_ = old;
     }
     // staging_ now holds the old report, removed by the destructor.
     return;
   }
   fs::rename(staging_, dir_, ec);
-  if (ec) throw Error(fmt::format("--out {}: cannot put the report in place: {}", named_, ec.message()));
+  if (ec)
+    throw Error(fmt::format("--out {}: cannot put the report in place: {}", named_, ec.message()));
   staging_.clear();
 }
 

@@ -36,11 +36,12 @@ inline std::string q(const std::filesystem::path& p) {
 // files of `dir`; rc is the exit code, or 128 + the signal that ended it.
 inline RunResult run_cli(const std::string& args, const std::filesystem::path& dir) {
   const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >" + q(out) +
-                          " 2>" + q(err);
+  const std::string cmd =
+      std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >" + q(out) + " 2>" + q(err);
   const int status = std::system(cmd.c_str());
   RunResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  r.rc =
+      WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   r.out = slurp(out);
   r.err = slurp(err);
   return r;

@@ -37,7 +37,8 @@ fs::path small_rays(const fs::path& dir) {
 
 TEST(CliOptions, NumbersAreRangeChecked) {
   const fs::path dir = test::temp_dir("cli_opt_numbers");
-  const std::string trace = fmt::format("trace --scene proc:soup:200 --rays {} ", q(small_rays(dir)));
+  const std::string trace =
+      fmt::format("trace --scene proc:soup:200 --rays {} ", q(small_rays(dir)));
   // Seeds: no sign, no exponent, no wrap-around to 2^64 - 1.
   for (const char* seed : {"-1", "18446744073709551616", "1e23", "1.5", "0x10", "''", "' 1'"})
     expect_refused(run_cli(trace + "--seed " + seed, dir), "--seed", std::string("--seed ") + seed);
@@ -46,10 +47,12 @@ TEST(CliOptions, NumbersAreRangeChecked) {
   expect_refused(run_cli(trace + "--repeat 0", dir), "--repeat", "trace --repeat 0");
   expect_refused(run_cli("bench proc:soup:200 --repeat -3", dir), "--repeat", "bench --repeat -3");
   expect_refused(run_cli("rays --width 0 --out x.npy", dir), "--width", "rays --width 0");
-  expect_refused(run_cli("rays --height 4294967296 --out x.npy", dir), "--height", "rays --height 2^32");
+  expect_refused(run_cli("rays --height 4294967296 --out x.npy", dir), "--height",
+                 "rays --height 2^32");
   expect_refused(run_cli("rays --spp 0 --out x.npy", dir), "--spp", "rays --spp 0");
   expect_refused(run_cli("bench --width -1", dir), "--width", "bench --width -1");
-  expect_refused(run_cli("render --ao-samples 1e3 --out x.png", dir), "--ao-samples", "render --ao-samples 1e3");
+  expect_refused(run_cli("render --ao-samples 1e3 --out x.png", dir), "--ao-samples",
+                 "render --ao-samples 1e3");
   for (const char* fov : {"0", "180", "nan", "inf", "-5", "60deg"})
     expect_refused(run_cli(fmt::format("rays --fov {} --out x.npy", fov), dir), "--fov",
                    std::string("--fov ") + fov);
@@ -72,7 +75,8 @@ TEST(CliOptions, ParseErrorsExitOne) {
 
 TEST(CliOptions, EmptyFileNamesAreRefused) {
   const fs::path dir = test::temp_dir("cli_opt_empty");
-  const std::string trace = fmt::format("trace --scene proc:soup:200 --rays {} ", q(small_rays(dir)));
+  const std::string trace =
+      fmt::format("trace --scene proc:soup:200 --rays {} ", q(small_rays(dir)));
   expect_refused(run_cli(trace + "--out ''", dir), "--out", "trace --out ''");
   expect_refused(run_cli(trace + "--stats ''", dir), "--stats", "trace --stats ''");
   expect_refused(run_cli("trace --rays ''", dir), "--rays", "trace --rays ''");
@@ -87,24 +91,30 @@ TEST(CliOptions, OutputFoldersAreCheckedBeforeTheWork) {
   const fs::path dir = test::temp_dir("cli_opt_folders");
   const std::string missing = q(dir / "absent" / "x.json");
   expect_refused(run_cli("info proc:soup:200 --json " + missing, dir), "no folder", "info --json");
-  expect_refused(run_cli("bench proc:soup:200 --kinds primary --width 8 --height 8 --json " + missing, dir),
-                 "no folder", "bench --json");
-  expect_refused(run_cli("rays proc:soup:200 --out " + q(dir / "absent" / "r.npy"), dir), "no folder",
-                 "rays --out");
-  expect_refused(run_cli("render proc:soup:200 --out " + q(dir / "absent" / "i.png"), dir), "no folder",
-                 "render --out");
+  expect_refused(
+      run_cli("bench proc:soup:200 --kinds primary --width 8 --height 8 --json " + missing, dir),
+      "no folder", "bench --json");
+  expect_refused(run_cli("rays proc:soup:200 --out " + q(dir / "absent" / "r.npy"), dir),
+                 "no folder", "rays --out");
+  expect_refused(run_cli("render proc:soup:200 --out " + q(dir / "absent" / "i.png"), dir),
+                 "no folder", "render --out");
 }
 
 TEST(CliOptions, RaysRefusesWhatTraceWouldRefuse) {
   const fs::path dir = test::temp_dir("cli_opt_rays_trace");
   const fs::path out = dir / "r.npy";
   // An AO distance shorter than the offset of the secondary origins: tmin > tmax.
-  const test::RunResult ao =
-      run_cli(fmt::format("rays proc:soup:200 --kind ao --ao-distance 1e-30 --width 8 --height 8 --out {}", q(out)), dir);
+  const test::RunResult ao = run_cli(
+      fmt::format("rays proc:soup:200 --kind ao --ao-distance 1e-30 --width 8 --height 8 --out {}",
+                  q(out)),
+      dir);
   expect_clean_failure(ao, "tmin > tmax", "ao rays of length 1e-30");
   // Origins past the traceable range (±2^61).
-  const test::RunResult far =
-      run_cli(fmt::format("rays proc:soup:200 --kind inside --origin 1e19,0,0 --width 8 --height 8 --out {}", q(out)), dir);
+  const test::RunResult far = run_cli(
+      fmt::format(
+          "rays proc:soup:200 --kind inside --origin 1e19,0,0 --width 8 --height 8 --out {}",
+          q(out)),
+      dir);
   expect_clean_failure(far, "2^61", "inside rays from 1e19");
   EXPECT_FALSE(fs::exists(out)) << "rays wrote a set that trace refuses";
 }
@@ -117,12 +127,17 @@ TEST(CliOptions, ThreadsPastTheCoresAreCapped) {
   const uint64_t cores = nlohmann::json::parse(slurp(dir / "all.json"))["threads"];
   const test::RunResult r = run_cli(trace + "--threads 4096 --stats " + q(dir / "many.json"), dir);
   ASSERT_EQ(r.rc, 0) << r.err;
-  EXPECT_EQ(r.err, fmt::format("raycode: note: --threads 4096: capped at the {} cores of this machine\n", cores));
-  EXPECT_EQ(nlohmann::json::parse(slurp(dir / "many.json"))["threads"], cores) << "the threads that ran";
+  EXPECT_EQ(r.err,
+            fmt::format("raycode: note: --threads 4096: capped at the {} cores of this machine\n",
+                        cores));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir / "many.json"))["threads"], cores)
+      << "the threads that ran";
   // bench: one note for the list, each count timed once.
-  const test::RunResult b = run_cli(
-      fmt::format("bench proc:soup:200 --methods stack-dist --kinds primary --width 8 --height 8 --repeat 1 "
-                  "--no-embree --threads-list 1,4096,8192 --json {}", q(dir / "bench.json")), dir);
+  const test::RunResult b = run_cli(fmt::format("bench proc:soup:200 --methods stack-dist --kinds "
+                                                "primary --width 8 --height 8 --repeat 1 "
+                                                "--no-embree --threads-list 1,4096,8192 --json {}",
+                                                q(dir / "bench.json")),
+                                    dir);
   ASSERT_EQ(b.rc, 0) << b.err;
   EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
   const nlohmann::json threads = nlohmann::json::parse(slurp(dir / "bench.json"))["threads"];

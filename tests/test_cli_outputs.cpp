@@ -32,7 +32,8 @@ struct TraceSetup {
   fs::path dir, rays;
   std::string trace;
   explicit TraceSetup(const std::string& name) : dir(test::temp_dir(name)), rays(dir / "r.npy") {
-    write_rays_npy(rays, std::vector<Ray>(64, Ray{{0.f, 1.f, -9.f}, 0.f, {0.f, 0.f, 1.f}, INFINITY}));
+    write_rays_npy(rays,
+                   std::vector<Ray>(64, Ray{{0.f, 1.f, -9.f}, 0.f, {0.f, 0.f, 1.f}, INFINITY}));
     trace = fmt::format("trace --scene proc:soup:200 --rays {} --repeat 1 ", q(rays));
   }
 };
@@ -69,7 +70,8 @@ TEST(CliOutputs, SymlinkIsFollowedToItsTarget) {
 
 TEST(CliOutputs, DevicesAndFifosAreWrittenThroughNeverReplaced) {
   const TraceSetup t("cli_out_devices");
-  struct stat before {}, after {};
+  struct stat before {
+  }, after{};
   ASSERT_EQ(::stat("/dev/null", &before), 0);
   const test::RunResult r = run_cli(t.trace + "--out /dev/null --stats /dev/null", t.dir);
   EXPECT_EQ(r.rc, 0) << r.err;  // one device may take several outputs
@@ -95,7 +97,8 @@ TEST(CliOutputs, AnOutputThatIsAnInputIsRefused) {
   const std::string rays_bytes = slurp(t.rays);
   fs::create_hard_link(t.rays, t.dir / "hard.npy");
   fs::create_symlink("r.npy", t.dir / "soft.npy");
-  for (const fs::path& out : {t.rays, t.dir / "hard.npy", t.dir / "soft.npy", t.dir / "." / "r.npy"}) {
+  for (const fs::path& out :
+       {t.rays, t.dir / "hard.npy", t.dir / "soft.npy", t.dir / "." / "r.npy"}) {
     const test::RunResult r = run_cli(t.trace + "--out " + q(out), t.dir);
     expect_clean_failure(r, "input --rays", "--out = --rays as " + out.string());
     EXPECT_TRUE(r.out.empty()) << "work before the check: " << r.out;
@@ -105,12 +108,13 @@ TEST(CliOutputs, AnOutputThatIsAnInputIsRefused) {
   const fs::path obj = t.dir / "tri.obj";
   std::ofstream(obj) << kTriangleObj;
   const std::string obj_q = q(obj);
-  expect_clean_failure(run_cli(fmt::format("trace --scene {} --rays {} --stats {}", obj_q, q(t.rays), obj_q), t.dir),
-                       "input --scene", "--stats = --scene");
-  expect_clean_failure(run_cli(fmt::format("info {} --json {}", obj_q, obj_q), t.dir), "input scene",
-                       "info --json = scene");
-  expect_clean_failure(run_cli(fmt::format("bench {} --json {}", obj_q, obj_q), t.dir), "input scene",
-                       "bench --json = scene");
+  expect_clean_failure(
+      run_cli(fmt::format("trace --scene {} --rays {} --stats {}", obj_q, q(t.rays), obj_q), t.dir),
+      "input --scene", "--stats = --scene");
+  expect_clean_failure(run_cli(fmt::format("info {} --json {}", obj_q, obj_q), t.dir),
+                       "input scene", "info --json = scene");
+  expect_clean_failure(run_cli(fmt::format("bench {} --json {}", obj_q, obj_q), t.dir),
+                       "input scene", "bench --json = scene");
   expect_clean_failure(run_cli(fmt::format("rays {} --out {}", obj_q, obj_q), t.dir), "input scene",
                        "rays --out = scene");
   EXPECT_EQ(slurp(obj), kTriangleObj) << "the scene was overwritten";
@@ -126,7 +130,8 @@ TEST(CliOutputs, TwoOutputsThatAreOneFileAreRefused) {
                                                  {t.dir / "n.npy", t.dir / "sub" / ".." / "n.npy"}};
   fs::create_directory(t.dir / "sub");
   for (const auto& [a, b] : pairs) {
-    const test::RunResult r = run_cli(t.trace + fmt::format("--out {} --stats {}", q(a), q(b)), t.dir);
+    const test::RunResult r =
+        run_cli(t.trace + fmt::format("--out {} --stats {}", q(a), q(b)), t.dir);
     expect_clean_failure(r, "the same file", a.string() + " and " + b.string());
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
@@ -164,20 +169,26 @@ TEST(CliOutputs, SignalsLeaveNoTemporaryFiles) {
   for (int sig : {SIGINT, SIGTERM}) {
     const fs::path dir = test::temp_dir(fmt::format("cli_out_signal_{}", sig));
     const fs::path rays = dir / "r.npy";
-    ASSERT_EQ(run_cli(fmt::format("rays proc:atrium:100000 --width 128 --height 128 --out {}", q(rays)), dir).rc, 0);
+    ASSERT_EQ(
+        run_cli(fmt::format("rays proc:atrium:100000 --width 128 --height 128 --out {}", q(rays)),
+                dir)
+            .rc,
+        0);
     // stack-dist is done at once and its hits wait under a temporary name while brute runs.
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      const std::string r = rays.string(), h = (dir / "h.npy").string(), s = (dir / "s.json").string();
+      const std::string r = rays.string(), h = (dir / "h.npy").string(),
+                        s = (dir / "s.json").string();
       std::freopen("/dev/null", "w", stdout);
-      ::execl(RAYCODE_CLI_PATH, "raycode", "trace", "--scene", "proc:atrium:100000", "--rays", r.c_str(),
-              "--method", "stack-dist,brute", "--repeat", "3", "--out", h.c_str(), "--stats", s.c_str(),
-              static_cast<char*>(nullptr));
+      ::execl(RAYCODE_CLI_PATH, "raycode", "trace", "--scene", "proc:atrium:100000", "--rays",
+              r.c_str(), "--method", "stack-dist,brute", "--repeat", "3", "--out", h.c_str(),
+              "--stats", s.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
     const auto t0 = std::chrono::steady_clock::now();
-    while (temporaries(dir).empty() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    while (temporaries(dir).empty() &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     const bool pending = !temporaries(dir).empty();
     ::kill(pid, sig);

@@ -41,19 +41,22 @@ struct ReportSetup {
   }
   // The environment and binary that run the report with the stub page.
   std::string command(const std::string& args) const {
-    return fmt::format("env PYTHONPATH={} RAYCODE_PYTHON=python3 RAYCODE_CACHE=off '{}' report --quick {}",
-                       q(stub), RAYCODE_CLI_PATH, args);
+    return fmt::format(
+        "env PYTHONPATH={} RAYCODE_PYTHON=python3 RAYCODE_CACHE=off '{}' report --quick {}",
+        q(stub), RAYCODE_CLI_PATH, args);
   }
   test::RunResult run(const std::string& args) const {
     const std::string cmd = command(args) + " >" + q(dir / "o.txt") + " 2>" + q(dir / "e.txt");
     const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(dir / "o.txt"), slurp(dir / "e.txt")};
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(dir / "o.txt"),
+            slurp(dir / "e.txt")};
   }
 };
 
 std::set<std::string> names_in(const fs::path& dir) {
   std::set<std::string> s;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) s.insert(e.path().filename().string());
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    s.insert(e.path().filename().string());
   return s;
 }
 
@@ -66,8 +69,9 @@ TEST(CliReportFolder, ScenesOfOneFileStemGetTheirOwnPictures) {
   std::ofstream(s.dir / "a b.obj") << kTriangleObj;
   std::ofstream(s.dir / "a_b.obj") << kTriangleObj;
   const fs::path out = s.dir / "rep";
-  const test::RunResult r = s.run(fmt::format("--scene {} --scene {} --builder sah --methods stack-dist --out {}",
-                                              q(s.dir / "a b.obj"), q(s.dir / "a_b.obj"), q(out)));
+  const test::RunResult r =
+      s.run(fmt::format("--scene {} --scene {} --builder sah --methods stack-dist --out {}",
+                        q(s.dir / "a b.obj"), q(s.dir / "a_b.obj"), q(out)));
   ASSERT_EQ(r.rc, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   std::set<std::string> images;
@@ -84,7 +88,8 @@ TEST(CliReportFolder, ScenesOfOneFileStemGetTheirOwnPictures) {
 TEST(CliReportFolder, TheFolderIsReplacedWholeAndTheUsersFilesKept) {
   const ReportSetup s("cli_report_whole");
   const fs::path out = s.dir / "rep";
-  const std::string args = fmt::format("--scene proc:soup:200 --builder sah --methods stack-dist --out {}", q(out));
+  const std::string args =
+      fmt::format("--scene proc:soup:200 --builder sah --methods stack-dist --out {}", q(out));
   ASSERT_EQ(s.run(args).rc, 0);
   std::ofstream(out / "notes.txt") << "mine";
   std::ofstream(out / "img" / "stale.png") << "an old picture";
@@ -97,8 +102,9 @@ TEST(CliReportFolder, TheFolderIsReplacedWholeAndTheUsersFilesKept) {
   // A folder that holds anything but a report is not taken over.
   fs::create_directory(s.dir / "mine");
   std::ofstream(s.dir / "mine" / "keep.txt") << "x";
-  test::expect_clean_failure(s.run(fmt::format("--scene proc:soup:200 --out {}", q(s.dir / "mine"))),
-                             "neither empty nor a report", "a folder of other files");
+  test::expect_clean_failure(
+      s.run(fmt::format("--scene proc:soup:200 --out {}", q(s.dir / "mine"))),
+      "neither empty nor a report", "a folder of other files");
   EXPECT_EQ(names_in(s.dir / "mine"), std::set<std::string>{"keep.txt"});
 }
 
@@ -107,13 +113,18 @@ TEST(CliReportFolder, TheFolderIsReplacedWholeAndTheUsersFilesKept) {
 TEST(CliReportFolder, AnInterruptedRunLeavesTheOldReport) {
   const ReportSetup s("cli_report_interrupt");
   const fs::path out = s.dir / "rep";
-  ASSERT_EQ(s.run(fmt::format("--scene proc:soup:200 --builder sah --methods stack-dist --out {}", q(out))).rc, 0);
+  ASSERT_EQ(s.run(fmt::format("--scene proc:soup:200 --builder sah --methods stack-dist --out {}",
+                              q(out)))
+                .rc,
+            0);
   const std::set<std::string> old_images = names_in(out / "img");
   const std::string old_results = slurp(out / "results.json");
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string cmd = "exec " + s.command(fmt::format("--scene proc:atrium --builder sah,sbvh --out {} >/dev/null 2>&1", q(out)));
+    const std::string cmd =
+        "exec " + s.command(fmt::format(
+                      "--scene proc:atrium --builder sah,sbvh --out {} >/dev/null 2>&1", q(out)));
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -134,6 +145,9 @@ TEST(CliReportFolder, AnInterruptedRunLeavesTheOldReport) {
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
   EXPECT_EQ(names_in(out / "img"), old_images);
   EXPECT_EQ(slurp(out / "results.json"), old_results);
-  ASSERT_EQ(s.run(fmt::format("--scene proc:soup:200 --builder sah --methods stack-dist --out {}", q(out))).rc, 0);
+  ASSERT_EQ(s.run(fmt::format("--scene proc:soup:200 --builder sah --methods stack-dist --out {}",
+                              q(out)))
+                .rc,
+            0);
   EXPECT_FALSE(staging()) << "the dead run's staging folder is still there";
 }

@@ -18,8 +18,8 @@
 namespace raycode {
 
 // The size of an input file that must be a regular file (symlinks followed). Throws Error
-// "FILE: cannot open: WHY", WHY one of "no such file", "symbolic link loop", "not a regular file" (a FIFO or a
-// device would block or never end), or the system's reason.
+// "FILE: cannot open: WHY", WHY one of "no such file", "symbolic link loop", "not a regular file"
+// (a FIFO or a device would block or never end), or the system's reason.
 uint64_t check_input_file(const std::filesystem::path& path);
 
 // Throws Error unless PendingFile could write `path` (see the top of this file): its target's
@@ -73,7 +73,8 @@ class PendingFile {
   std::string bytes_;  // a stream's content until commit()
 };
 
-inline void write_file_atomic(const std::filesystem::path& path, std::initializer_list<std::string_view> pieces) {
+inline void write_file_atomic(const std::filesystem::path& path,
+                              std::initializer_list<std::string_view> pieces) {
   PendingFile(path, pieces).commit();
 }
 

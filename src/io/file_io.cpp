@@ -26,10 +26,12 @@ uint64_t check_input_file(const fs::path& path) {
   const fs::file_status st = fs::status(path, ec);
   if (ec == std::errc::too_many_symbolic_link_levels)
     throw Error(fmt::format("{}: cannot open: symbolic link loop", name));
-  if (ec == std::errc::permission_denied) throw Error(fmt::format("{}: cannot open: {}", name, ec.message()));
+  if (ec == std::errc::permission_denied)
+    throw Error(fmt::format("{}: cannot open: {}", name, ec.message()));
   if (!fs::exists(st)) throw Error(fmt::format("{}: cannot open: no such file", name));
   if (ec) throw Error(fmt::format("{}: cannot open: {}", name, ec.message()));
-  if (!fs::is_regular_file(st)) throw Error(fmt::format("{}: cannot open: not a regular file", name));
+  if (!fs::is_regular_file(st))
+    throw Error(fmt::format("{}: cannot open: not a regular file", name));
   const uintmax_t size = fs::file_size(path, ec);
   if (ec) throw Error(fmt::format("{}: cannot read: {}", name, ec.message()));
   return uint64_t(size);
@@ -86,8 +88,7 @@ Target resolve_output(const fs::path& named) {
   if (::stat(named.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode)) cannot_write(named, "is a folder");
     if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) return {named, TargetKind::Stream};
-    if (!S_ISREG(st.st_mode))
-      cannot_write(named, "not a regular file, character device or FIFO");
+    if (!S_ISREG(st.st_mode)) cannot_write(named, "not a regular file, character device or FIFO");
     std::error_code ec;
     fs::path real = fs::canonical(named, ec);
     if (ec) cannot_write(named, ec.message());
@@ -211,7 +212,8 @@ void remove_temporary_files_on_signals() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
 }
 
-PendingFile::PendingFile(fs::path path, std::initializer_list<std::string_view> pieces) : path_(std::move(path)) {
+PendingFile::PendingFile(fs::path path, std::initializer_list<std::string_view> pieces)
+    : path_(std::move(path)) {
   const Target t = resolve_output(path_);
   target_ = t.path;
   if (t.kind == TargetKind::Stream) {
@@ -240,7 +242,8 @@ PendingFile::PendingFile(fs::path path, std::initializer_list<std::string_view> 
     release_temporary(slot_);
     slot_ = -1;
     tmp_.clear();
-    throw Error(fmt::format("{}: write failed: {}", path_.string(), e ? std::strerror(e) : "unknown error"));
+    throw Error(fmt::format("{}: write failed: {}", path_.string(),
+                            e ? std::strerror(e) : "unknown error"));
   }
 }
 
@@ -270,13 +273,16 @@ void PendingFile::commit() {
     const int err = ok ? 0 : errno;
     ok = (::close(fd) == 0) && ok;
     bytes_.clear();
-    if (!ok) throw Error(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err ? err : errno)));
+    if (!ok)
+      throw Error(
+          fmt::format("{}: write failed: {}", path_.string(), std::strerror(err ? err : errno)));
     return;
   }
   if (tmp_.empty()) return;
   std::error_code ec;
   fs::rename(tmp_, target_, ec);
-  if (ec) throw Error(fmt::format("{}: cannot rename into place: {}", path_.string(), ec.message()));
+  if (ec)
+    throw Error(fmt::format("{}: cannot rename into place: {}", path_.string(), ec.message()));
   tmp_.clear();
   release_temporary(slot_);
   slot_ = -1;
