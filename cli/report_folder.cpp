@@ -6,10 +6,12 @@
 #include <limits.h>
 #include <signal.h>
 #include <stdio.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <string_view>
 
@@ -91,7 +93,10 @@ ReportFolder::ReportFolder(const std::string& out) : named_(out) {
     fs::create_directories(dir_.parent_path(), ec);
     if (ec) throw Error(fmt::format("--out {}: cannot create the folder: {}", out, ec.message()));
   }
-  check_output_path(dir_.parent_path() / "probe");  // the staging folder and the swap
+  // The staging folder and the swap are made in DIR's parent.
+  if (::access(dir_.parent_path().c_str(), W_OK | X_OK) != 0)
+    throw Error(fmt::format("--out {}: cannot write in {}: {}", out, dir_.parent_path().string(),
+                            std::strerror(errno)));
   remove_dead_staging(dir_);
 }
 
