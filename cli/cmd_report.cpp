@@ -2,7 +2,8 @@
 // Runs the study of docs/report.md — direction dependence, BVH vs SBVH, outside vs inside, the
 // naive orders, speed and cost, pictures — writes DIR/results.json (every number, in the schema
 // of python/raycode/report/results.schema.json) and the images under DIR/img/, then has
-// Python's raycode.report draw the plots and write DIR/index.html and DIR/findings.json.
+// Python's raycode.report draw the plots and write DIR/index.html and DIR/findings.json. All of
+// it goes into a staging folder that replaces DIR whole at the end (ReportFolder, report.hpp).
 #include <fmt/format.h>
 
 #include <algorithm>
