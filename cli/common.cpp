@@ -98,21 +98,24 @@ void add_count_option(CLI::App* sub, const std::string& name, uint32_t& value,
       [&value, name, lo, hi](const std::string& t) {
         value = uint32_t(parse_count(t, name, lo, hi));
       },
-      help);
+      help)
+      ->type_name("UINT");
 }
 
 void add_count_option(CLI::App* sub, const std::string& name, uint64_t& value,
                       const std::string& help, uint64_t lo, uint64_t hi) {
   add_checked_option(
       sub, name,
-      [&value, name, lo, hi](const std::string& t) { value = parse_count(t, name, lo, hi); }, help);
+      [&value, name, lo, hi](const std::string& t) { value = parse_count(t, name, lo, hi); }, help)
+      ->type_name("UINT");
 }
 
 void add_real_option(CLI::App* sub, const std::string& name, float& value, const std::string& help,
                      float lo, float hi) {
   add_checked_option(
       sub, name,
-      [&value, name, lo, hi](const std::string& t) { value = parse_real(t, name, lo, hi); }, help);
+      [&value, name, lo, hi](const std::string& t) { value = parse_real(t, name, lo, hi); }, help)
+      ->type_name("FLOAT");
 }
 
 CLI::Option* add_file_option(CLI::App* sub, const std::string& name, std::string& value,
