@@ -63,6 +63,8 @@ int run_report(const ReportArgs& a, const std::string& command_line) {
     if (spec.rfind("proc:", 0) != 0) check_input_file(spec);
   (void)a.camera.camera(Box3f::empty());  // malformed camera options
   ReportFolder folder(a.out);
+  for (const std::string& spec : specs)
+    if (spec.rfind("proc:", 0) != 0) folder.check_input(spec);
   const std::string python = report_python();
   check_report_python(python);
   std::vector<ReportScene> inputs;

@@ -52,6 +52,8 @@ class ReportFolder {
   ReportFolder(const ReportFolder&) = delete;
   ReportFolder& operator=(const ReportFolder&) = delete;
   ~ReportFolder();
+  // Error when a scene file lies in what the swap replaces (DIR's results.json, img/, ...).
+  void check_input(const std::string& file) const;
   void start();
   const std::filesystem::path& staging() const { return staging_; }
   void commit();

@@ -100,6 +100,16 @@ ReportFolder::ReportFolder(const std::string& out) : named_(out) {
   remove_dead_staging(dir_);
 }
 
+void ReportFolder::check_input(const std::string& file) const {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(file, ec);
+  if (ec || !existed_) return;
+  const fs::path rel = p.lexically_relative(dir_);
+  if (!rel.empty() && *rel.begin() != ".." && is_report_entry(rel.begin()->string()))
+    throw Error(
+        fmt::format("--scene {}: it lies in the report that --out {} replaces", file, named_));
+}
+
 void ReportFolder::start() {
   std::error_code ec;
   staging_ = temporary_sibling(dir_);

@@ -99,6 +99,17 @@ TEST(CliReportFolder, TheFolderIsReplacedWholeAndTheUsersFilesKept) {
   EXPECT_TRUE(fs::exists(out / "index.html"));
   for (const std::string& n : names_in(s.dir))
     EXPECT_EQ(n.find(".tmp-"), std::string::npos) << "staging folder left: " << n;
+  // A scene in what the swap replaces is refused; one among the user's files is read and kept.
+  std::ofstream(out / "img" / "scene.obj") << kTriangleObj;
+  test::expect_clean_failure(
+      s.run(fmt::format("--scene {} --out {}", q(out / "img" / "scene.obj"), q(out))),
+      "lies in the report", "a scene inside img/");
+  std::ofstream(out / "scene.obj") << kTriangleObj;
+  ASSERT_EQ(s.run(fmt::format("--scene {} --builder sah --methods stack-dist --out {}",
+                              q(out / "scene.obj"), q(out)))
+                .rc,
+            0);
+  EXPECT_EQ(slurp(out / "scene.obj"), kTriangleObj);
   // A folder that holds anything but a report is not taken over.
   fs::create_directory(s.dir / "mine");
   std::ofstream(s.dir / "mine" / "keep.txt") << "x";
