@@ -10,7 +10,7 @@ CliApp::CliApp()
     : app("raycode: BVH ray tracing with per-node ray codes (stackless traversal)", "raycode") {
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
-  commands = {add_info_command(app), add_rays_command(app), add_trace_command(app),
+  commands = {add_info_command(app),  add_rays_command(app),   add_trace_command(app),
               add_bench_command(app), add_render_command(app), add_report_command(app)};
 }
 
@@ -39,8 +39,9 @@ const Command* parse_command_line(CliApp& cli, int argc, const char* const* argv
     exit_code = cli.app.exit(e);
     return nullptr;
   } catch (const CLI::ParseError& e) {
+    // Exit 1 like every other error (README), not CLI11's per-kind codes (104-114).
     print_error(fmt::format("{} (run with --help for usage)", e.what()));
-    exit_code = e.get_exit_code() != 0 ? e.get_exit_code() : 1;
+    exit_code = 1;
     return nullptr;
   }
   for (const auto& c : cli.commands)
