@@ -86,8 +86,8 @@ TEST(MethodTable, StateBytesAsDocumented) {
       {Method::SkipRandom, 0},    {Method::RaycodeAxis, 0},     {Method::RaycodeGeo, 0},
       {Method::Hapala, 8},        {Method::RaycodeSib, 0},      {Method::RaycodeTrail, 12},
       {Method::DistTrail, 20},    {Method::DistTrailShort, 68}, {Method::GpuStackAila, 264},
-      {Method::Wide4Stack, 1540}, {Method::Wide8Stack, 3588},   {Method::Wide4Raycode, 66},
-      {Method::Wide8Raycode, 82}};
+      {Method::Wide4Stack, 1540}, {Method::Wide8Stack, 3588},   {Method::Wide4Raycode, 98},
+      {Method::Wide8Raycode, 114}};
   ASSERT_EQ(std::size(expect), kMethodCount);
   for (const auto& [m, bytes] : expect)
     EXPECT_EQ(method_info(m).state_bytes, bytes) << method_id(m);

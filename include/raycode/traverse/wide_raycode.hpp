@@ -13,11 +13,14 @@
 //   - a bit per level saying whether the closest hit shrank since the mask was made (dirty: a
 //     mask of several children is tested again before one is taken; one child left is taken,
 //     its own test ends it).
+//   - the node index of each held level, in a ring of kWideLevels words indexed by depth, so
+//     that a climb to a held level is one jump and reads no parent link (bounded state: 4 bytes
+//     a level, kWideRaycodeStateBytes counts it).
 // On a hit, the levels whose bound is now beyond it are cleared at once. A node that is done
-// climbs by parent links alone straight to the nearest ancestor with children left, and the walk
-// ends when none is left. An ancestor whose level fell out of the registers is resumed by testing
-// its children again and keeping the positions after the child climbed from (its slot is in the
-// child's parent link).
+// climbs straight to the nearest ancestor with children left, and the walk ends when none is
+// left. An ancestor whose level fell out of the registers is reached by one parent link from the
+// outermost held level and resumed by testing its children again, keeping the positions after
+// the child climbed from (its slot is in that child's parent link).
 #include <cstdint>
 
 #include "raycode/core/bits.hpp"
@@ -36,11 +39,12 @@ inline constexpr uint32_t kWideLevels = 8;
 // Per-ray state besides the current node, as traverse_wide_raycode declares it: of the current
 // node its mask, order word and bound (32 bits each), the N entry distances and the have_tn and
 // fresh flags; of the kWideLevels ancestors the masks (one 64-bit register: N bits a level), the
-// bounds (two 64-bit registers: 16 bits a level), and the dirty, held and depth words.
+// bounds (two 64-bit registers: 16 bits a level), the node indices (kWideLevels words), and the
+// dirty, held and depth words.
 template <uint32_t N>
 inline constexpr uint32_t kWideRaycodeStateBytes =
     uint32_t(3 * sizeof(uint32_t) + N * sizeof(float) + 2 * sizeof(bool) + 3 * sizeof(uint64_t) +
-             3 * sizeof(uint32_t));
+             kWideLevels * sizeof(uint32_t) + 3 * sizeof(uint32_t));
 static_assert(kWideLevels * 8 <= 64 && kWideLevels * 16 <= 128,
               "the ancestors' masks and bounds fit the registers kWideRaycodeStateBytes counts");
 
@@ -64,7 +68,8 @@ RAYCODE_HD inline float wide_entry_bound_value(uint32_t bound) {
 }
 
 // node_visits: child-box tests of a node (entering it, and testing it again on resuming it with a
-// dirty mask or one that left the registers); parent_steps: climbs to a parent; box_tests: the
+// dirty mask or one that left the registers); parent_steps: parent links read (one per climb to
+// a level that fell out of the registers, none for a held one); box_tests: the
 // non-empty slots of each test. Each node is entered once and resumed at most once per child
 // climbed from plus once after a hit, so tests stay below (N + 2) × node_count, children taken
 // below N × node_count and climbs below node_count; the step guard ends the walk on a corrupted
@@ -93,6 +98,9 @@ RAYCODE_HD void traverse_wide_raycode(const WideView<N> v, const Boxes& boxes, c
   uint64_t trail = 0, bounds_lo = 0, bounds_hi = 0;
   uint32_t dirty = 0, held = 0;
   uint32_t depth = 0;  // ancestors of the current node; depth == held: none fell out
+  // ring[d % kWideLevels]: the node at depth d (the root at 0), for the held levels' depths
+  // [depth - held, depth).
+  uint32_t ring[kWideLevels];
 
   const auto test = [&](uint32_t k) {
     RAYCODE_DCHECK(k < v.node_count);
@@ -160,6 +168,7 @@ RAYCODE_HD void traverse_wide_raycode(const WideView<N> v, const Boxes& boxes, c
       bounds_lo = (bounds_lo << 16) | b;
       dirty <<= 1;
       if (held < Levels) ++held;
+      ring[depth % kWideLevels] = node;
       ++depth;
       node = w;
       mask = test(node);
@@ -168,17 +177,20 @@ RAYCODE_HD void traverse_wide_raycode(const WideView<N> v, const Boxes& boxes, c
       continue;
     }
     // Climb: this node is done; so is the walk when no ancestor has a child left (and none fell
-    // out of the registers). Otherwise up to the nearest ancestor with children left, in one go:
-    // the levels in between are empty, so only their parent links are read.
+    // out of the registers). Otherwise straight to the nearest ancestor with children left: a
+    // held level's node is in the ring; one that fell out is the parent of the outermost held
+    // level's node (of this node when none is held), read from its parent link.
     const uint64_t live = held * N >= 64 ? trail : trail & ((1ull << (held * N)) - 1);
     if (live == 0 && depth == held) return;
+    if (--steps == 0) return;
     // hops: to the lowest held level with a mask, or past every held level to one that fell out.
     const uint32_t level = live != 0 ? lowest_bit64(live) / N : held;
     const uint32_t hops = level + 1;
     uint32_t slot = 0;
-    for (uint32_t h = 0; h < hops; ++h) {
-      if (--steps == 0) return;
-      const WideNode<N>& n = v.nodes[node];
+    if (live != 0) {
+      node = ring[(depth - hops) % kWideLevels];
+    } else {
+      const WideNode<N>& n = v.nodes[held > 0 ? ring[(depth - held) % kWideLevels] : node];
       slot = n.slot_in_parent();
       node = n.parent_node();
       ctr.parent_step();
