@@ -77,6 +77,31 @@ TEST(Wide, SmallSubtreesBecomeOneLeafBlock) {
   EXPECT_LT(a.nodes<Layout::WideBlocks>().size(), a.stats.leaves);
 }
 
+// Leaves share blocks by their tails (make_wide_leaves): on SAH trees almost every lane holds a
+// triangle, and on every builder some blocks are in more than one leaf's run.
+TEST(Wide, LeavesShareBlocksByTheirTails) {
+  const Scene scene = load_scene("proc:atrium:3000");
+  for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+    const Accel a = build_accel(scene, b);
+    const auto& blocks = a.nodes<Layout::WideBlocks>();
+    uint64_t lanes = 0, runs = 0, run_blocks = 0;
+    for (const WideTriangles4& blk : blocks)
+      for (uint32_t p : blk.prim) lanes += p != kWideNoPrim;
+    for (const WideNode8& n : a.nodes<Layout::Wide8>())
+      for (uint32_t s = 0; s < n.child_count; ++s)
+        if (wide_is_leaf(n.child[s])) {
+          ++runs;
+          run_blocks += wide_leaf_count(n.child[s]);
+        }
+    // The median builder's leaves hold 3 or 4 references, whose tails of 3 rarely pair.
+    EXPECT_GT(double(lanes) / double(blocks.size()), b == Builder::Median ? 2.9 : 3.6)
+        << builder_id(b) << " lanes " << lanes << " blocks " << blocks.size();
+    // Shared blocks are named by more than one leaf.
+    EXPECT_GT(run_blocks, blocks.size()) << builder_id(b);
+    EXPECT_GT(runs, 0u) << builder_id(b);
+  }
+}
+
 // The order of each octant is raycode-geo's order of the binary subtree: for octant c and its
 // opposite 7 − c the order is reversed, since geo masks flip with the diagonal (ties aside:
 // children whose centres differ along the diagonal are ordered strictly).

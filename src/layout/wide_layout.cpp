@@ -171,7 +171,44 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
   }
   out.blocks.reserve(blocks);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const Triangle unused{Vec3f(nan), Vec3f(nan), Vec3f(nan)};
+  WideTriangles4 empty_block;
+  for (uint32_t lane = 0; lane < kLanes; ++lane) {
+    for (uint32_t i = 0; i < 9; ++i) empty_block.v[i][lane] = nan;
+    empty_block.prim[lane] = kWideNoPrim;
+  }
+  // Writes reference r into the next free lane of block b (lanes fill from 0: used lanes first).
+  const auto put = [&](uint32_t b, uint32_t r) {
+    WideTriangles4& blk = out.blocks[b];
+    uint32_t lane = 0;
+    while (blk.prim[lane] != kWideNoPrim) ++lane;
+    const Triangle& t = ref_tris[r];
+    const Vec3f v[3] = {t.v0, t.v1, t.v2};
+    for (uint32_t vi = 0; vi < 3; ++vi)
+      for (uint32_t a = 0; a < 3; ++a) blk.v[3 * vi + a][lane] = v[vi][int(a)];
+    blk.prim[lane] = ref_prims[r];
+  };
+  // Blocks with free lanes that a later leaf's tail may share: open[f] lists those with f free
+  // lanes, the latest last (nearest in the array to the leaves still to come). A leaf's blocks
+  // are one run, so a leaf of full blocks and a tail puts its tail first into a shared block
+  // only when that block is the last one so far.
+  std::vector<uint32_t> open[kLanes];
+  const auto used_lanes_of = [&](uint32_t b) {
+    uint32_t u = 0;
+    for (uint32_t lane = 0; lane < kLanes; ++lane) u += out.blocks[b].prim[lane] != kWideNoPrim;
+    return u;
+  };
+  const auto reopen = [&](uint32_t b) {
+    const uint32_t f = kLanes - used_lanes_of(b);
+    if (f > 0) open[f].push_back(b);
+  };
+  // The free-lane count of the open block of fewest free lanes >= need (best fit), or kNone;
+  // with at_end, only the last block so far qualifies.
+  constexpr uint32_t kNone = 0xFFFFFFFFu;
+  const auto find_open = [&](uint32_t need, bool at_end) {
+    for (uint32_t f = need; f < kLanes; ++f)
+      if (!open[f].empty() && (!at_end || open[f].back() + 1 == out.blocks.size())) return f;
+    return kNone;
+  };
   std::vector<uint32_t> leaf_refs;
   for (uint32_t k : wide_leaves) {
     // The subtree's references in order, each prim once (a spatial split may reference one
@@ -188,20 +225,37 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
         if (!seen) leaf_refs.push_back(r);
       }
     });
-    out.first_block[k] = uint32_t(out.blocks.size());
-    out.block_count[k] = uint32_t((leaf_refs.size() + kLanes - 1) / kLanes);
-    for (size_t i = 0; i < leaf_refs.size(); i += kLanes) {
-      WideTriangles4 b;
-      for (uint32_t lane = 0; lane < kLanes; ++lane) {
-        const bool used = i + lane < leaf_refs.size();
-        const Triangle& t = used ? ref_tris[leaf_refs[i + lane]] : unused;
-        const Vec3f v[3] = {t.v0, t.v1, t.v2};
-        for (uint32_t vi = 0; vi < 3; ++vi)
-          for (uint32_t a = 0; a < 3; ++a) b.v[3 * vi + a][lane] = v[vi][int(a)];
-        b.prim[lane] = used ? ref_prims[leaf_refs[i + lane]] : kWideNoPrim;
-      }
-      out.blocks.push_back(b);
+    const uint32_t n = uint32_t(leaf_refs.size());
+    const uint32_t full = n / kLanes, tail = n % kLanes;
+    // The tail (n mod 4 references) shares a block with other leaves' tails: a leaf of one
+    // partial block takes any open block it fits; a longer one an open block that ends the array
+    // (its full blocks follow), else its tail opens a new block after its full blocks.
+    const uint32_t f = tail == 0 ? kNone : find_open(tail, full > 0);
+    uint32_t first;
+    size_t r = 0;
+    if (f != kNone) {
+      const uint32_t b = open[f].back();
+      open[f].pop_back();
+      first = b;
+      for (; r < tail; ++r) put(b, leaf_refs[r]);
+      reopen(b);
+    } else {
+      first = uint32_t(out.blocks.size());
     }
+    for (uint32_t i = 0; i < full; ++i) {
+      out.blocks.push_back(empty_block);
+      for (uint32_t lane = 0; lane < kLanes; ++lane, ++r)
+        put(uint32_t(out.blocks.size() - 1), leaf_refs[r]);
+    }
+    if (r < n) {
+      out.blocks.push_back(empty_block);
+      const uint32_t b = uint32_t(out.blocks.size() - 1);
+      for (; r < n; ++r) put(b, leaf_refs[r]);
+      reopen(b);
+    }
+    out.first_block[k] = first;
+    out.block_count[k] = uint32_t(out.blocks.size()) - first;
+    if (f != kNone && full == 0) out.block_count[k] = 1;
   }
   return out;
 }
@@ -302,7 +356,9 @@ void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles
         if (first + count > blocks.size())
           throw Error(fmt::format("{}: node {} leaf blocks out of range", what, k));
         for (uint64_t b2 = first; b2 < first + count; ++b2) {
-          if (block_seen[b2]++) throw Error(fmt::format("{}: block {} in two leaves", what, b2));
+          // Leaves share blocks (make_wide_leaves): a block's lanes are counted once.
+          if (block_seen[b2]) continue;
+          block_seen[b2] = 1;
           bool gap = false;
           for (uint32_t lane = 0; lane < 4; ++lane) {
             const bool used = blocks[b2].prim[lane] != kWideNoPrim;

@@ -18,9 +18,14 @@ namespace raycode {
 // subtree holds at most 4 references (one block: testing four triangles costs one SIMD test, as
 // one does), and its parent is not; its references are those of the subtree's leaves in
 // depth-first order, each prim once. Each wide leaf, in depth-first order (child 0's subtree
-// first), becomes ceil(refs / 4) blocks; the tail lanes of its last block are unused
-// (kWideNoPrim, NaN vertices). ref_tris and ref_prims are the triangle and prim id of each
-// reference (Accel::ref_tris, ref_prims).
+// first), becomes a run of ceil(refs / 4) blocks: refs / 4 full blocks and, for the refs mod 4
+// left, a block that it shares with the tails of other leaves (best fit by free lanes; a leaf
+// with full blocks shares the block before them, so only one that ends the array so far). A
+// leaf's run may thus hold other leaves' references: they are real triangles of the scene, so
+// testing them too leaves the closest hit and any hit exact, and fills lanes that would
+// otherwise be padding. Unused lanes (kWideNoPrim, NaN vertices) remain only where no tail fit.
+// ref_tris and ref_prims are the triangle and prim id of each reference (Accel::ref_tris,
+// ref_prims).
 struct WideLeaves {
   NodeArray<WideTriangles4> blocks;
   std::vector<uint32_t> first_block;  // per tree node: its first block when a wide leaf
@@ -46,8 +51,8 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
 // Structural check: each node reached once from the root, depth <= kMaxDepth, 1..N children in
 // the first slots and empty slots with the empty box, each child box inside the node's box in its
 // parent, parent links and slots right, each octant order a permutation with empty slots last,
-// leaf runs inside the blocks and disjoint, covering every block, used lanes first in each block
-// and at most ref_count of them in all. Throws Error.
+// leaf runs inside the blocks (they may share blocks: make_wide_leaves), covering every block,
+// used lanes first in each block and at most ref_count of them in all. Throws Error.
 template <uint32_t N>
 void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles4> blocks,
               uint32_t ref_count);

@@ -110,9 +110,10 @@ static_assert(offsetof(WideNode8, child) == 192 && offsetof(WideNode8, order) ==
 // SIMD test: 160 bytes.
 //     0  float v[9][4]   v[3*i + a][lane]: coordinate a (x, y, z) of vertex i (v0, v1, v2)
 //   144  uint32 prim[4]  the prim id (load order) of each lane; kWideNoPrim for an unused lane,
-//                        whose vertices are NaN (the last block of a leaf may be partly full)
-// Every lane of a leaf's blocks but the last block's tail holds one reference of the build tree's
-// leaf, in its order.
+//                        whose vertices are NaN; used lanes come first
+// A leaf's run of blocks holds its references, and in the block it shares with other leaves'
+// tails (layout/wide_layout.hpp, make_wide_leaves) also theirs: every lane is a real triangle,
+// so testing a whole run keeps the hits exact.
 inline constexpr uint32_t kWideNoPrim = 0xFFFFFFFFu;
 struct alignas(16) WideTriangles4 {
   float v[9][4];
