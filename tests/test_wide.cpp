@@ -27,16 +27,16 @@ const NodeArray<WideNode<N>>& nodes_of(const Accel& a) {
   }
 }
 
-// Every node has as many children as the collapse could give it: N, unless all of the binary
-// subtree's inner nodes were opened (then each child is a wide leaf).
+// Every node splits its binary node (layout/wide_layout.hpp: the SAH-optimal collapse).
 template <uint32_t N>
 void expect_full_nodes(const Accel& a, const std::string& ctx) {
-  for (const WideNode<N>& n : nodes_of<N>(a)) {
-    if (n.child_count == N) continue;
-    for (uint32_t s = 0; s < n.child_count; ++s)
-      EXPECT_TRUE(wide_is_leaf(n.child[s]))
-          << ctx << ": a node of " << n.child_count << " children has an inner child left unopened";
-  }
+  // The SAH-optimal collapse may leave a slot free when the child's own node costs less than
+  // opening it, but a node always splits its binary node: two children at least (a root that
+  // is one leaf aside).
+  const auto& nodes = nodes_of<N>(a);
+  for (uint32_t k = 0; k < nodes.size(); ++k)
+    if (!(k == 0 && nodes[k].child_count == 1 && wide_is_leaf(nodes[k].child[0])))
+      EXPECT_GE(nodes[k].child_count, 2u) << ctx << ": node " << k;
 }
 
 TEST(Wide, LayoutsAreValidAndNodesFullOnEveryScene) {

@@ -70,7 +70,88 @@ struct Collapse {
   std::vector<uint32_t> opened;  // binary inner nodes inside the wide node (root first)
 };
 
-Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t root, uint32_t width) {
+// The SAH-optimal collapse of Ylitie, Karras & Laine ("Efficient incoherent ray traversal on
+// GPUs through compressed wide BVHs", HPG 2017): dynamic programming over the binary tree,
+// bottom-up. best(k, i) is the least cost of binary subtree k as at most i children of one wide
+// node; one(k) = best(k, 1) is k as one child: a wide leaf, or a wide node at k with the best
+// split of its binary children over N slots. The wide leaves are fixed (make_wide_leaves), so
+// every cut pays the same for them, and the cost is the surface area of the wide nodes (the
+// SAH's node term: one SIMD test of all children per node entered).
+struct OptimalCollapse {
+  uint32_t width = 0;
+  std::vector<double> best;     // [k * width + i - 1]
+  std::vector<uint8_t> choice;  // [k * width + i - 1], i >= 2: 0 = as i - 1, s = s | i - s
+  std::vector<uint8_t> split;   // [k]: the split s | width - s of k's own wide node
+};
+
+OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leaves,
+                                 uint32_t width) {
+  OptimalCollapse o;
+  o.width = width;
+  o.best.assign(tree.nodes.size() * width, 0.0);
+  o.choice.assign(tree.nodes.size() * width, 0);
+  o.split.assign(tree.nodes.size(), 0);
+  std::vector<uint32_t> order, todo{0};
+  while (!todo.empty()) {
+    const uint32_t k = todo.back();
+    todo.pop_back();
+    if (order.size() >= tree.nodes.size()) throw Error("wide layouts: build tree is not a tree");
+    order.push_back(k);
+    const BinaryNode& n = tree_node_at(tree, k, "wide layouts");
+    if (leaves.block_count[k] == 0 && !n.is_leaf()) {
+      todo.push_back(n.child[1]);
+      todo.push_back(n.child[0]);
+    }
+  }
+  for (size_t q = order.size(); q-- > 0;) {  // reverse pre-order: children first
+    const uint32_t k = order[q];
+    const BinaryNode& n = tree.nodes[k];
+    double* b = &o.best[size_t(k) * width];
+    if (leaves.block_count[k] != 0 || n.is_leaf()) {
+      for (uint32_t i = 0; i < width; ++i) b[i] = 0.0;
+      continue;
+    }
+    const double* b0 = &o.best[size_t(n.child[0]) * width];
+    const double* b1 = &o.best[size_t(n.child[1]) * width];
+    // dist(i): both children over i slots, the first taking s of them.
+    const auto dist = [&](uint32_t i, uint8_t& at) {
+      double m = INFINITY;
+      for (uint32_t s2 = 1; s2 < i; ++s2)
+        if (b0[s2 - 1] + b1[i - s2 - 1] < m) {
+          m = b0[s2 - 1] + b1[i - s2 - 1];
+          at = uint8_t(s2);
+        }
+      return m;
+    };
+    b[0] = double(n.box.area()) + dist(width, o.split[k]);
+    for (uint32_t i = 2; i <= width; ++i) {
+      uint8_t at = 0;
+      const double d = dist(i, at);
+      b[i - 1] = b[i - 2];
+      if (d < b[i - 1]) {
+        b[i - 1] = d;
+        o.choice[size_t(k) * width + i - 1] = at;
+      }
+    }
+  }
+  return o;
+}
+
+// Appends to c the roots of binary subtree k as at most i children (best(k, i)'s cut).
+void take(const BinaryTree& tree, const OptimalCollapse& o, uint32_t k, uint32_t i, Collapse& c) {
+  while (i >= 2 && o.choice[size_t(k) * o.width + i - 1] == 0) --i;
+  if (i < 2) {
+    c.cut.push_back(k);
+    return;
+  }
+  const uint32_t s = o.choice[size_t(k) * o.width + i - 1];
+  c.opened.push_back(k);
+  take(tree, o, tree.nodes[k].child[0], s, c);
+  take(tree, o, tree.nodes[k].child[1], i - s, c);
+}
+
+Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, const OptimalCollapse& o,
+                  uint32_t root) {
   Collapse c;
   const BinaryNode& r = tree.nodes[root];
   if (leaves.block_count[root] != 0) {
@@ -78,27 +159,9 @@ Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t roo
     return c;
   }
   c.opened = {root};
-  c.cut = {r.child[0], r.child[1]};
-  while (c.cut.size() < width) {
-    // The inner child of largest surface area (ties: the first) is opened.
-    int best = -1;
-    float best_area = -1.f;
-    for (size_t i = 0; i < c.cut.size(); ++i) {
-      const BinaryNode& n = tree_node_at(tree, c.cut[i], "wide layouts");
-      if (leaves.block_count[c.cut[i]] != 0) continue;
-      const float a = n.box.area();
-      if (a > best_area) {
-        best_area = a;
-        best = int(i);
-      }
-    }
-    if (best < 0) break;
-    const uint32_t k = c.cut[size_t(best)];
-    const BinaryNode& n = tree.nodes[k];
-    c.opened.push_back(k);
-    c.cut[size_t(best)] = n.child[0];
-    c.cut.insert(c.cut.begin() + best + 1, n.child[1]);
-  }
+  const uint32_t s = o.split[root];
+  take(tree, o, r.child[0], s, c);
+  take(tree, o, r.child[1], o.width - s, c);
   return c;
 }
 
@@ -267,6 +330,7 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
   if (leaves.first_block.size() != tree.nodes.size() ||
       leaves.block_count.size() != tree.nodes.size())
     throw Error("wide layouts: one leaf entry per tree node expected");
+  const OptimalCollapse opt = optimal_collapse(tree, leaves, N);
   struct Item {
     uint32_t src, parent_word;
   };
@@ -285,7 +349,7 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
     node = WideNode<N>{};
     float bounds[6][8];
     for (uint32_t s = 0; s < N; ++s) set_slot(bounds, s, Box3f::empty());
-    const Collapse c = collapse(tree, leaves, it.src, N);
+    const Collapse c = collapse(tree, leaves, opt, it.src);
     node.child_count = uint32_t(c.cut.size());
     node.parent = it.parent_word;
     for (uint32_t s = 0; s < N; ++s) node.child[s] = kWideEmpty;
