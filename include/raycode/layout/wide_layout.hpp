@@ -38,10 +38,11 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
                             std::span<const uint32_t> ref_prims,
                             std::string* unavailable = nullptr);
 
-// The wide layout of N = 4 or 8 children, collapsed top-down from the tree greedily by surface
-// area (as Embree's and tinybvh's wide builders): a node starts with the two children of its
-// binary node and, while it has fewer than N, the inner one of largest surface area is replaced
-// by its two children; wide leaves (make_wide_leaves) are never opened. Nodes are numbered
+// The wide layout of N = 4 or 8 children, collapsed from the tree by the SAH-optimal dynamic
+// program of Ylitie, Karras & Laine (HPG 2017): each wide node's children are the cut of its
+// binary subtree, of 2..N nodes, that minimises the surface area of the wide nodes below it
+// (the SAH's node term; the wide leaves, which make_wide_leaves fixes and the collapse never
+// opens, cost the same in every cut). A node may thus keep slots free. Nodes are numbered
 // depth-first from the root at 0. The order of octant c is the order in which raycode-geo
 // (raycode_geo_mask) visits the children in the collapsed binary subtree for rays of that
 // octant. A malformed tree is an Error.
