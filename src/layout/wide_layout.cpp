@@ -84,8 +84,7 @@ struct OptimalCollapse {
   std::vector<uint8_t> split;   // [k]: the split s | width - s of k's own wide node
 };
 
-OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leaves,
-                                 uint32_t width) {
+OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t width) {
   OptimalCollapse o;
   o.width = width;
   o.best.assign(tree.nodes.size() * width, 0.0);
