@@ -27,16 +27,16 @@ const NodeArray<WideNode<N>>& nodes_of(const Accel& a) {
   }
 }
 
-// Every node has as many children as the collapse could give it: N, unless all of the binary
-// subtree's inner nodes were opened (then each child is a wide leaf).
+// Every node splits its binary node (layout/wide_layout.hpp: the SAH-optimal collapse).
 template <uint32_t N>
 void expect_full_nodes(const Accel& a, const std::string& ctx) {
-  for (const WideNode<N>& n : nodes_of<N>(a)) {
-    if (n.child_count == N) continue;
-    for (uint32_t s = 0; s < n.child_count; ++s)
-      EXPECT_TRUE(wide_is_leaf(n.child[s]))
-          << ctx << ": a node of " << n.child_count << " children has an inner child left unopened";
-  }
+  // The SAH-optimal collapse may leave a slot free when the child's own node costs less than
+  // opening it, but a node always splits its binary node: two children at least (a root that
+  // is one leaf aside).
+  const auto& nodes = nodes_of<N>(a);
+  for (uint32_t k = 0; k < nodes.size(); ++k)
+    if (!(k == 0 && nodes[k].child_count == 1 && wide_is_leaf(nodes[k].child[0])))
+      EXPECT_GE(nodes[k].child_count, 2u) << ctx << ": node " << k;
 }
 
 TEST(Wide, LayoutsAreValidAndNodesFullOnEveryScene) {
@@ -75,6 +75,31 @@ TEST(Wide, SmallSubtreesBecomeOneLeafBlock) {
     for (uint32_t p : blk.prim) lanes += p != kWideNoPrim;
   EXPECT_GT(double(lanes) / double(a.nodes<Layout::WideBlocks>().size()), 2.5);
   EXPECT_LT(a.nodes<Layout::WideBlocks>().size(), a.stats.leaves);
+}
+
+// Leaves share blocks by their tails (make_wide_leaves): on SAH trees almost every lane holds a
+// triangle, and on every builder some blocks are in more than one leaf's run.
+TEST(Wide, LeavesShareBlocksByTheirTails) {
+  const Scene scene = load_scene("proc:atrium:3000");
+  for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+    const Accel a = build_accel(scene, b);
+    const auto& blocks = a.nodes<Layout::WideBlocks>();
+    uint64_t lanes = 0, runs = 0, run_blocks = 0;
+    for (const WideTriangles4& blk : blocks)
+      for (uint32_t p : blk.prim) lanes += p != kWideNoPrim;
+    for (const WideNode8& n : a.nodes<Layout::Wide8>())
+      for (uint32_t s = 0; s < n.child_count; ++s)
+        if (wide_is_leaf(n.child[s])) {
+          ++runs;
+          run_blocks += wide_leaf_count(n.child[s]);
+        }
+    // The median builder's leaves hold 3 or 4 references, whose tails of 3 rarely pair.
+    EXPECT_GT(double(lanes) / double(blocks.size()), b == Builder::Median ? 2.9 : 3.6)
+        << builder_id(b) << " lanes " << lanes << " blocks " << blocks.size();
+    // Shared blocks are named by more than one leaf.
+    EXPECT_GT(run_blocks, blocks.size()) << builder_id(b);
+    EXPECT_GT(runs, 0u) << builder_id(b);
+  }
 }
 
 // The order of each octant is raycode-geo's order of the binary subtree: for octant c and its

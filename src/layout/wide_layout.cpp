@@ -70,7 +70,87 @@ struct Collapse {
   std::vector<uint32_t> opened;  // binary inner nodes inside the wide node (root first)
 };
 
-Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t root, uint32_t width) {
+// The SAH-optimal collapse of Ylitie, Karras & Laine ("Efficient incoherent ray traversal on
+// GPUs through compressed wide BVHs", HPG 2017): dynamic programming over the binary tree,
+// bottom-up. best(k, i) is the least cost of binary subtree k as at most i children of one wide
+// node; one(k) = best(k, 1) is k as one child: a wide leaf, or a wide node at k with the best
+// split of its binary children over N slots. The wide leaves are fixed (make_wide_leaves), so
+// every cut pays the same for them, and the cost is the surface area of the wide nodes (the
+// SAH's node term: one SIMD test of all children per node entered).
+struct OptimalCollapse {
+  uint32_t width = 0;
+  std::vector<double> best;     // [k * width + i - 1]
+  std::vector<uint8_t> choice;  // [k * width + i - 1], i >= 2: 0 = as i - 1, s = s | i - s
+  std::vector<uint8_t> split;   // [k]: the split s | width - s of k's own wide node
+};
+
+OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t width) {
+  OptimalCollapse o;
+  o.width = width;
+  o.best.assign(tree.nodes.size() * width, 0.0);
+  o.choice.assign(tree.nodes.size() * width, 0);
+  o.split.assign(tree.nodes.size(), 0);
+  std::vector<uint32_t> order, todo{0};
+  while (!todo.empty()) {
+    const uint32_t k = todo.back();
+    todo.pop_back();
+    if (order.size() >= tree.nodes.size()) throw Error("wide layouts: build tree is not a tree");
+    order.push_back(k);
+    const BinaryNode& n = tree_node_at(tree, k, "wide layouts");
+    if (leaves.block_count[k] == 0 && !n.is_leaf()) {
+      todo.push_back(n.child[1]);
+      todo.push_back(n.child[0]);
+    }
+  }
+  for (size_t q = order.size(); q-- > 0;) {  // reverse pre-order: children first
+    const uint32_t k = order[q];
+    const BinaryNode& n = tree.nodes[k];
+    double* b = &o.best[size_t(k) * width];
+    if (leaves.block_count[k] != 0 || n.is_leaf()) {
+      for (uint32_t i = 0; i < width; ++i) b[i] = 0.0;
+      continue;
+    }
+    const double* b0 = &o.best[size_t(n.child[0]) * width];
+    const double* b1 = &o.best[size_t(n.child[1]) * width];
+    // dist(i): both children over i slots, the first taking s of them.
+    const auto dist = [&](uint32_t i, uint8_t& at) {
+      double m = INFINITY;
+      for (uint32_t s2 = 1; s2 < i; ++s2)
+        if (b0[s2 - 1] + b1[i - s2 - 1] < m) {
+          m = b0[s2 - 1] + b1[i - s2 - 1];
+          at = uint8_t(s2);
+        }
+      return m;
+    };
+    b[0] = double(n.box.area()) + dist(width, o.split[k]);
+    for (uint32_t i = 2; i <= width; ++i) {
+      uint8_t at = 0;
+      const double d = dist(i, at);
+      b[i - 1] = b[i - 2];
+      if (d < b[i - 1]) {
+        b[i - 1] = d;
+        o.choice[size_t(k) * width + i - 1] = at;
+      }
+    }
+  }
+  return o;
+}
+
+// Appends to c the roots of binary subtree k as at most i children (best(k, i)'s cut).
+void take(const BinaryTree& tree, const OptimalCollapse& o, uint32_t k, uint32_t i, Collapse& c) {
+  while (i >= 2 && o.choice[size_t(k) * o.width + i - 1] == 0) --i;
+  if (i < 2) {
+    c.cut.push_back(k);
+    return;
+  }
+  const uint32_t s = o.choice[size_t(k) * o.width + i - 1];
+  c.opened.push_back(k);
+  take(tree, o, tree.nodes[k].child[0], s, c);
+  take(tree, o, tree.nodes[k].child[1], i - s, c);
+}
+
+Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, const OptimalCollapse& o,
+                  uint32_t root) {
   Collapse c;
   const BinaryNode& r = tree.nodes[root];
   if (leaves.block_count[root] != 0) {
@@ -78,27 +158,9 @@ Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t roo
     return c;
   }
   c.opened = {root};
-  c.cut = {r.child[0], r.child[1]};
-  while (c.cut.size() < width) {
-    // The inner child of largest surface area (ties: the first) is opened.
-    int best = -1;
-    float best_area = -1.f;
-    for (size_t i = 0; i < c.cut.size(); ++i) {
-      const BinaryNode& n = tree_node_at(tree, c.cut[i], "wide layouts");
-      if (leaves.block_count[c.cut[i]] != 0) continue;
-      const float a = n.box.area();
-      if (a > best_area) {
-        best_area = a;
-        best = int(i);
-      }
-    }
-    if (best < 0) break;
-    const uint32_t k = c.cut[size_t(best)];
-    const BinaryNode& n = tree.nodes[k];
-    c.opened.push_back(k);
-    c.cut[size_t(best)] = n.child[0];
-    c.cut.insert(c.cut.begin() + best + 1, n.child[1]);
-  }
+  const uint32_t s = o.split[root];
+  take(tree, o, r.child[0], s, c);
+  take(tree, o, r.child[1], o.width - s, c);
   return c;
 }
 
@@ -171,7 +233,44 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
   }
   out.blocks.reserve(blocks);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const Triangle unused{Vec3f(nan), Vec3f(nan), Vec3f(nan)};
+  WideTriangles4 empty_block;
+  for (uint32_t lane = 0; lane < kLanes; ++lane) {
+    for (uint32_t i = 0; i < 9; ++i) empty_block.v[i][lane] = nan;
+    empty_block.prim[lane] = kWideNoPrim;
+  }
+  // Writes reference r into the next free lane of block b (lanes fill from 0: used lanes first).
+  const auto put = [&](uint32_t b, uint32_t r) {
+    WideTriangles4& blk = out.blocks[b];
+    uint32_t lane = 0;
+    while (blk.prim[lane] != kWideNoPrim) ++lane;
+    const Triangle& t = ref_tris[r];
+    const Vec3f v[3] = {t.v0, t.v1, t.v2};
+    for (uint32_t vi = 0; vi < 3; ++vi)
+      for (uint32_t a = 0; a < 3; ++a) blk.v[3 * vi + a][lane] = v[vi][int(a)];
+    blk.prim[lane] = ref_prims[r];
+  };
+  // Blocks with free lanes that a later leaf's tail may share: open[f] lists those with f free
+  // lanes, the latest last (nearest in the array to the leaves still to come). A leaf's blocks
+  // are one run, so a leaf of full blocks and a tail puts its tail first into a shared block
+  // only when that block is the last one so far.
+  std::vector<uint32_t> open[kLanes];
+  const auto used_lanes_of = [&](uint32_t b) {
+    uint32_t u = 0;
+    for (uint32_t lane = 0; lane < kLanes; ++lane) u += out.blocks[b].prim[lane] != kWideNoPrim;
+    return u;
+  };
+  const auto reopen = [&](uint32_t b) {
+    const uint32_t f = kLanes - used_lanes_of(b);
+    if (f > 0) open[f].push_back(b);
+  };
+  // The free-lane count of the open block of fewest free lanes >= need (best fit), or kNone;
+  // with at_end, only the last block so far qualifies.
+  constexpr uint32_t kNone = 0xFFFFFFFFu;
+  const auto find_open = [&](uint32_t need, bool at_end) {
+    for (uint32_t f = need; f < kLanes; ++f)
+      if (!open[f].empty() && (!at_end || open[f].back() + 1 == out.blocks.size())) return f;
+    return kNone;
+  };
   std::vector<uint32_t> leaf_refs;
   for (uint32_t k : wide_leaves) {
     // The subtree's references in order, each prim once (a spatial split may reference one
@@ -188,20 +287,37 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
         if (!seen) leaf_refs.push_back(r);
       }
     });
-    out.first_block[k] = uint32_t(out.blocks.size());
-    out.block_count[k] = uint32_t((leaf_refs.size() + kLanes - 1) / kLanes);
-    for (size_t i = 0; i < leaf_refs.size(); i += kLanes) {
-      WideTriangles4 b;
-      for (uint32_t lane = 0; lane < kLanes; ++lane) {
-        const bool used = i + lane < leaf_refs.size();
-        const Triangle& t = used ? ref_tris[leaf_refs[i + lane]] : unused;
-        const Vec3f v[3] = {t.v0, t.v1, t.v2};
-        for (uint32_t vi = 0; vi < 3; ++vi)
-          for (uint32_t a = 0; a < 3; ++a) b.v[3 * vi + a][lane] = v[vi][int(a)];
-        b.prim[lane] = used ? ref_prims[leaf_refs[i + lane]] : kWideNoPrim;
-      }
-      out.blocks.push_back(b);
+    const uint32_t n = uint32_t(leaf_refs.size());
+    const uint32_t full = n / kLanes, tail = n % kLanes;
+    // The tail (n mod 4 references) shares a block with other leaves' tails: a leaf of one
+    // partial block takes any open block it fits; a longer one an open block that ends the array
+    // (its full blocks follow), else its tail opens a new block after its full blocks.
+    const uint32_t f = tail == 0 ? kNone : find_open(tail, full > 0);
+    uint32_t first;
+    size_t r = 0;
+    if (f != kNone) {
+      const uint32_t b = open[f].back();
+      open[f].pop_back();
+      first = b;
+      for (; r < tail; ++r) put(b, leaf_refs[r]);
+      reopen(b);
+    } else {
+      first = uint32_t(out.blocks.size());
     }
+    for (uint32_t i = 0; i < full; ++i) {
+      out.blocks.push_back(empty_block);
+      for (uint32_t lane = 0; lane < kLanes; ++lane, ++r)
+        put(uint32_t(out.blocks.size() - 1), leaf_refs[r]);
+    }
+    if (r < n) {
+      out.blocks.push_back(empty_block);
+      const uint32_t b = uint32_t(out.blocks.size() - 1);
+      for (; r < n; ++r) put(b, leaf_refs[r]);
+      reopen(b);
+    }
+    out.first_block[k] = first;
+    out.block_count[k] = uint32_t(out.blocks.size()) - first;
+    if (f != kNone && full == 0) out.block_count[k] = 1;
   }
   return out;
 }
@@ -213,6 +329,7 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
   if (leaves.first_block.size() != tree.nodes.size() ||
       leaves.block_count.size() != tree.nodes.size())
     throw Error("wide layouts: one leaf entry per tree node expected");
+  const OptimalCollapse opt = optimal_collapse(tree, leaves, N);
   struct Item {
     uint32_t src, parent_word;
   };
@@ -231,7 +348,7 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
     node = WideNode<N>{};
     float bounds[6][8];
     for (uint32_t s = 0; s < N; ++s) set_slot(bounds, s, Box3f::empty());
-    const Collapse c = collapse(tree, leaves, it.src, N);
+    const Collapse c = collapse(tree, leaves, opt, it.src);
     node.child_count = uint32_t(c.cut.size());
     node.parent = it.parent_word;
     for (uint32_t s = 0; s < N; ++s) node.child[s] = kWideEmpty;
@@ -302,7 +419,9 @@ void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles
         if (first + count > blocks.size())
           throw Error(fmt::format("{}: node {} leaf blocks out of range", what, k));
         for (uint64_t b2 = first; b2 < first + count; ++b2) {
-          if (block_seen[b2]++) throw Error(fmt::format("{}: block {} in two leaves", what, b2));
+          // Leaves share blocks (make_wide_leaves): a block's lanes are counted once.
+          if (block_seen[b2]) continue;
+          block_seen[b2] = 1;
           bool gap = false;
           for (uint32_t lane = 0; lane < 4; ++lane) {
             const bool used = blocks[b2].prim[lane] != kWideNoPrim;

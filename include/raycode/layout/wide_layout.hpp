@@ -18,9 +18,14 @@ namespace raycode {
 // subtree holds at most 4 references (one block: testing four triangles costs one SIMD test, as
 // one does), and its parent is not; its references are those of the subtree's leaves in
 // depth-first order, each prim once. Each wide leaf, in depth-first order (child 0's subtree
-// first), becomes ceil(refs / 4) blocks; the tail lanes of its last block are unused
-// (kWideNoPrim, NaN vertices). ref_tris and ref_prims are the triangle and prim id of each
-// reference (Accel::ref_tris, ref_prims).
+// first), becomes a run of ceil(refs / 4) blocks: refs / 4 full blocks and, for the refs mod 4
+// left, a block that it shares with the tails of other leaves (best fit by free lanes; a leaf
+// with full blocks shares the block before them, so only one that ends the array so far). A
+// leaf's run may thus hold other leaves' references: they are real triangles of the scene, so
+// testing them too leaves the closest hit and any hit exact, and fills lanes that would
+// otherwise be padding. Unused lanes (kWideNoPrim, NaN vertices) remain only where no tail fit.
+// ref_tris and ref_prims are the triangle and prim id of each reference (Accel::ref_tris,
+// ref_prims).
 struct WideLeaves {
   NodeArray<WideTriangles4> blocks;
   std::vector<uint32_t> first_block;  // per tree node: its first block when a wide leaf
@@ -33,10 +38,11 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
                             std::span<const uint32_t> ref_prims,
                             std::string* unavailable = nullptr);
 
-// The wide layout of N = 4 or 8 children, collapsed top-down from the tree greedily by surface
-// area (as Embree's and tinybvh's wide builders): a node starts with the two children of its
-// binary node and, while it has fewer than N, the inner one of largest surface area is replaced
-// by its two children; wide leaves (make_wide_leaves) are never opened. Nodes are numbered
+// The wide layout of N = 4 or 8 children, collapsed from the tree by the SAH-optimal dynamic
+// program of Ylitie, Karras & Laine (HPG 2017): each wide node's children are the cut of its
+// binary subtree, of 2..N nodes, that minimises the surface area of the wide nodes below it
+// (the SAH's node term; the wide leaves, which make_wide_leaves fixes and the collapse never
+// opens, cost the same in every cut). A node may thus keep slots free. Nodes are numbered
 // depth-first from the root at 0. The order of octant c is the order in which raycode-geo
 // (raycode_geo_mask) visits the children in the collapsed binary subtree for rays of that
 // octant. A malformed tree is an Error.
@@ -46,8 +52,8 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
 // Structural check: each node reached once from the root, depth <= kMaxDepth, 1..N children in
 // the first slots and empty slots with the empty box, each child box inside the node's box in its
 // parent, parent links and slots right, each octant order a permutation with empty slots last,
-// leaf runs inside the blocks and disjoint, covering every block, used lanes first in each block
-// and at most ref_count of them in all. Throws Error.
+// leaf runs inside the blocks (they may share blocks: make_wide_leaves), covering every block,
+// used lanes first in each block and at most ref_count of them in all. Throws Error.
 template <uint32_t N>
 void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles4> blocks,
               uint32_t ref_count);
