@@ -1,10 +1,12 @@
-// raycode bench [SCENE] [--builder B] [--methods all] [--kinds primary,diffuse,inside]
+// raycode bench [SCENE] [--builder B] [--methods auto] [--kinds primary,diffuse,inside]
 //               [--width W --height H] [--threads-list 1,all] [--repeat K] [--json FILE]
-// A table of rays/s (per thread count) and per-ray counters for each method × ray kind, plus
-// Embree 3 (rtcIntersect1 / rtcOccluded1 per ray) on the same rays when raycode is built with it
-// (RAYCODE_EMBREE). The JSON file holds an object with the run's settings, "embree" (the id of
-// the Embree rows, or null when there are none) and "results": one stats object (as `trace`
-// writes) per kind × method × thread count, each with an added "kind".
+// A table of rays/s (per thread count), ns per ray and per box test, and per-ray counters for
+// each method × ray kind, plus Embree 3 (rtcIntersect1, or rtcOccluded1 for shadow rays, per
+// ray) on the same rays when raycode is built with it (RAYCODE_EMBREE), in each of its builds
+// (peer::kEmbreeBuilds: rows "embree-default", "embree-high", "embree-robust"). The JSON file
+// holds an object with the run's settings, "embree" (the ids of the Embree rows, or null when
+// there are none) and "results": one stats object (as `trace` writes) per kind × method ×
+// thread count, each with an added "kind", "ns_per_ray" and "ns_per_box_test".
 // --warp-model adds the warp model (raycode/warp_model.hpp, docs/warp-model.md) of every method
 // listed, GPU-only ones included (they get no CPU rows): a table per ray set, and in the JSON
 // "warp_model": one object per kind × method (warp_model_json, with "kind" and "method").
@@ -27,7 +29,7 @@ namespace {
 
 struct BenchArgs {
   std::string scene = kDefaultScene;
-  std::string builder = "sah", methods = "all", kinds = "primary,diffuse,inside";
+  std::string builder = "sah", methods = "auto", kinds = "primary,diffuse,inside";
   uint32_t width = 256, height = 256, repeat = 3;
   std::string threads_list = "1,all";
   std::string json;
@@ -56,23 +58,39 @@ WarpOrder parse_warp_tile(const std::string& text) {
   return o;
 }
 
+// Wall nanoseconds per ray at that thread count, and per box test (the counting run's mean;
+// null without counters or box tests): the two sides of docs/wide.md's cost model.
+void add_costs(nlohmann::json& j, const RunStats& s) {
+  const double ns = s.rays ? s.seconds * 1e9 / double(s.rays) : 0.0;
+  j["ns_per_ray"] = ns;
+  j["ns_per_box_test"] = s.counters && s.counters->box_tests > 0
+                             ? nlohmann::json(ns / s.counters->box_tests)
+                             : nlohmann::json();
+}
+
 #if RAYCODE_HAVE_EMBREE
-constexpr const char* kEmbreeId = "embree-rtcIntersect1";
+// "embree-default", "embree-high", "embree-robust": the row id of an Embree build.
+std::string embree_id(peer::EmbreeBuild b) { return std::string("embree-") + peer::embree_build_id(b); }
 #endif
 
 int run_bench(const BenchArgs& a) {
   const Builder builder = parse_builder(a.builder);
   // The warp model speaks of the GPU, so with it "all" and the list take GPU-only methods too;
   // the CPU rows are of the methods the CPU runs.
+  const WideIsa isa = parse_cli_wide_isa(a.isa);
+  std::vector<bool> listed_auto;
   const std::vector<Method> listed =
-      parse_cli_methods(a.methods, a.warp_model ? Device::Gpu : Device::Cpu);
+      parse_cli_methods(a.methods, a.warp_model ? Device::Gpu : Device::Cpu, isa, &listed_auto);
   std::vector<Method> methods;
-  for (Method m : listed) {
-    if (!a.warp_model) check_runs_on(m, Device::Cpu);
-    if (runs_on(m, Device::Cpu)) methods.push_back(m);
+  std::vector<bool> from_auto;
+  for (size_t i = 0; i < listed.size(); ++i) {
+    if (!a.warp_model) check_runs_on(listed[i], Device::Cpu);
+    if (runs_on(listed[i], Device::Cpu)) {
+      methods.push_back(listed[i]);
+      from_auto.push_back(listed_auto[i]);
+    }
   }
   const WarpOrder tile = parse_warp_tile(a.warp_tile);
-  const WideIsa isa = parse_cli_wide_isa(a.isa);
   std::vector<RayKind> kinds;
   if (!a.kinds.empty())  // "" with --octant-dirs: the diagonals only
     for (const std::string& k : split_commas(a.kinds)) kinds.push_back(parse_ray_kind(k));
@@ -88,11 +106,12 @@ int run_bench(const BenchArgs& a) {
   for (Method m : listed)  // an unavailable method before any tracing
     check_method(accel, m, runs_on(m, Device::Cpu) ? Device::Cpu : Device::Gpu);
 #if RAYCODE_HAVE_EMBREE
-  std::unique_ptr<peer::EmbreeScene> embree;
-  if (!a.no_embree) {
-    Progress p("building the Embree scene");
-    embree = std::make_unique<peer::EmbreeScene>(scene);
-  }
+  std::vector<std::pair<std::string, std::unique_ptr<peer::EmbreeScene>>> embree;
+  if (!a.no_embree)
+    for (peer::EmbreeBuild b : peer::kEmbreeBuilds) {
+      Progress p(fmt::format("building the Embree scene ({})", peer::embree_build_id(b)));
+      embree.emplace_back(embree_id(b), std::make_unique<peer::EmbreeScene>(scene, b));
+    }
 #else
   if (!a.no_embree) fmt::print("no Embree rows: raycode was built without Embree 3 (RAYCODE_EMBREE)\n");
 #endif
@@ -104,9 +123,10 @@ int run_bench(const BenchArgs& a) {
   for (uint32_t t : threads) rate_heads += fmt::format(" {:>10}", fmt::format("Mray/s {}T", t));
   fmt::print("scene {} ({} triangles), builder {}, {}x{} rays per kind, {}\n", scene.name,
              scene.triangles.size(), builder_id(builder), a.width, a.height, device);
-  const std::string head = fmt::format("{:<8} {:<21} {:>8}{} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}", "kind",
-                                       "method", "rays", rate_heads, "box", "nodes", "parent", "tri",
-                                       "box/orc", "B/node", "layout KB");
+  const std::string head = fmt::format(
+      "{:<8} {:<21} {:>8}{} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}", "kind",
+      "method", "rays", rate_heads, "ns/ray", "ns/box", "box", "nodes", "parent", "tri", "box/orc",
+      "B/node", "layout KB");
   fmt::print("{}\n{}\n", head, std::string(head.size(), '-'));
   // The ray sets: each kind, then with --octant-dirs the dir rays along the 8 diagonals (±1,±1,±1).
   struct RaySet {
@@ -149,13 +169,22 @@ int run_bench(const BenchArgs& a) {
         s.threads = threads[k];
         s.seconds = secs[k];
         nlohmann::json j = to_json(s);
+        add_costs(j, s);
         j["kind"] = label;
         if (kind == RayKind::Dir) j["dir"] = {set.options.dir.x, set.options.dir.y, set.options.dir.z};
         results.push_back(j);
       }
     };
-    for (Method m : methods) {
+    // ns per ray and per box test at the first thread count listed, for the table.
+    auto costs = [&](double secs, const CounterSummary* c) {
+      const double ns = rays.empty() ? 0.0 : secs * 1e9 / double(rays.size());
+      return fmt::format(" {:>7.1f} {:>7}", ns,
+                         c && c->box_tests > 0 ? fmt::format("{:.2f}", ns / c->box_tests) : "-");
+    };
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      const Method m = methods[mi];
       RunStats s = accel_run_stats(accel, m, false);
+      mark_auto(s, from_auto[mi]);
       if (!s.isa.empty() && isa != WideIsa::Auto) s.isa = std::string(wide_isa_id(isa));
       s.scene = scene.name;
       s.mode = std::string(hit_mode_id(mode));
@@ -176,35 +205,37 @@ int run_bench(const BenchArgs& a) {
       if (mode == HitMode::Closest) oracle = oracle_counts(accel, rays, hits);
       s.counters = summarize_counters(ctr, oracle);
       const CounterSummary& c = *s.counters;
-      fmt::print("{:<8} {:<21} {:>8}{} {:>8.1f} {:>8.1f} {:>7.1f} {:>7.1f} {:>8} {:>6} {:>9.1f}\n",
-                 label, method_id(m), rays.size(), rates, c.box_tests, c.node_visits,
+      const std::string shown = from_auto[mi] ? fmt::format("{} (auto)", method_id(m)) : std::string(method_id(m));
+      fmt::print("{:<8} {:<21} {:>8}{}{} {:>8.1f} {:>8.1f} {:>7.1f} {:>7.1f} {:>8} {:>6} {:>9.1f}\n",
+                 label, shown, rays.size(), rates, costs(secs.front(), &c), c.box_tests, c.node_visits,
                  c.parent_steps, c.tri_tests,
                  c.box_tests_per_oracle ? fmt::format("{:.3f}", *c.box_tests_per_oracle) : "-",
                  s.nodes ? fmt::format("{}", s.bytes / s.nodes) : "-", s.bytes / 1024.0);
       emit(s, secs);
     }
 #if RAYCODE_HAVE_EMBREE
-    if (embree) {
+    for (const auto& [id, peer] : embree) {
       RunStats s;
       s.scene = scene.name;
       s.triangles = scene.triangles.size();
-      s.builder = "embree-high";
-      s.method = kEmbreeId;
+      s.builder = "embree";
+      s.method = id;
       s.mode = std::string(hit_mode_id(mode));
       s.device = device;
       s.rays = rays.size();
       s.repeats = a.repeat;
-      s.build_ms = embree->build_ms();
-      s.bytes = embree->bvh_bytes();  // its nodes and leaf triangles together
+      s.build_ms = peer->build_ms();
+      s.bytes = peer->bvh_bytes();  // its nodes and leaf triangles together
       std::vector<double> secs;
       std::string rates;
       for (uint32_t t : threads) {
-        secs.push_back(best_seconds(a.repeat, [&] { embree->trace(rays, hits, mode == HitMode::Any, t); },
-                                    fmt::format("{} embree {}T", label, t)));
+        secs.push_back(best_seconds(a.repeat, [&] { peer->trace(rays, hits, mode == HitMode::Any, t); },
+                                    fmt::format("{} {} {}T", label, id, t)));
         rates += fmt::format(" {:>10.3f}", secs.back() > 0 ? rays.size() / secs.back() * 1e-6 : 0.0);
       }
-      fmt::print("{:<8} {:<21} {:>8}{} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}\n", label, kEmbreeId,
-                 rays.size(), rates, "-", "-", "-", "-", "-", "-", fmt::format("{:.1f}", s.bytes / 1024.0));
+      fmt::print("{:<8} {:<21} {:>8}{}{} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>9}\n", label, id,
+                 rays.size(), rates, costs(secs.front(), nullptr), "-", "-", "-", "-", "-", "-",
+                 fmt::format("{:.1f}", s.bytes / 1024.0));
       emit(s, secs);
     }
 #endif
@@ -250,7 +281,10 @@ int run_bench(const BenchArgs& a) {
                         {"threads", threads}, {"embree", nullptr}, {"results", results}};
     if (a.warp_model) j["warp_model"] = warp_results;
 #if RAYCODE_HAVE_EMBREE
-    if (embree) j["embree"] = kEmbreeId;
+    if (!embree.empty()) {
+      j["embree"] = nlohmann::json::array();
+      for (const auto& e : embree) j["embree"].push_back(e.first);
+    }
 #endif
     write_json_file(a.json, j.dump(2));
   }
@@ -264,7 +298,8 @@ Command add_bench_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("bench", "Rays/s and counters per method and ray kind, with Embree 3 when built in");
   sub->add_option("scene", a->scene, "Scene: proc:NAME[:SIZE] or a file (default proc:atrium)");
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
-  sub->add_option("--methods", a->methods, "Method ids, comma-separated, or all (= every method but brute)");
+  sub->add_option("--methods", a->methods, "Method ids, comma-separated, auto (the default: the fastest here, docs/methods.md) or "
+                  "all (= every method but brute)");
   sub->add_option("--kinds", a->kinds, "Ray kinds, comma-separated (default primary,diffuse,inside; \"\" for none)");
   sub->add_flag("--octant-dirs", a->octant_dirs,
                 "Also dir rays along the 8 octant diagonals (±1,±1,±1), width x height each");
@@ -276,7 +311,7 @@ Command add_bench_command(CLI::App& app) {
   a->camera.add_to(sub, "Camera of primary and secondary rays,");
   sub->add_option("--seed", a->seed, "Seed of the ray sets (default 1)");
   add_wide_isa_option(sub, a->isa);
-  sub->add_flag("--no-embree", a->no_embree, "Leave out the Embree rows");
+  sub->add_flag("--no-embree", a->no_embree, "Leave out the Embree rows (default, high and robust builds)");
   sub->add_flag("--warp-model", a->warp_model,
                 "Also the warp model of every method listed, GPU-only ones too (docs/warp-model.md)");
   sub->add_option("--warp-tile", a->warp_tile,

@@ -48,10 +48,18 @@ struct EmbreeScene::Impl {
   }
 };
 
-const char* embree_build_id(EmbreeBuild b) { return b == EmbreeBuild::Default ? "default" : "robust"; }
+const char* embree_build_id(EmbreeBuild b) {
+  switch (b) {
+    case EmbreeBuild::Default: return "default";
+    case EmbreeBuild::High: return "high";
+    case EmbreeBuild::Robust: return "robust";
+  }
+  return "?";
+}
 
 EmbreeScene::EmbreeScene(const Scene& scene, EmbreeBuild build) : impl_(std::make_unique<Impl>()) {
   const bool robust = build == EmbreeBuild::Robust;
+  const bool high = build != EmbreeBuild::Default;
   Impl& m = *impl_;
   m.device = rtcNewDevice(nullptr);
   if (!m.device) throw Error(fmt::format("embree: cannot create a device (error {})", int(rtcGetDeviceError(nullptr))));
@@ -59,15 +67,13 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeBuild build) : impl_(std::mak
   rtcSetDeviceMemoryMonitorFunction(m.device, on_memory, &m.in_use);
   const auto t0 = std::chrono::steady_clock::now();
   m.scene = rtcNewScene(m.device);
-  if (robust) {
-    rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
-  }
+  if (robust) rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
+  if (high) rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
   const size_t n = scene.triangles.size();
   if (n > 0) {
     // One triangle geometry (geomID 0): primID = raycode's prim id (load order).
     RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    if (robust) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    if (high) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
     auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,

@@ -9,11 +9,15 @@
 namespace raycode::peer {
 
 // How Embree builds the scene. Default is what a user gets without asking (no scene flags,
-// RTC_BUILD_QUALITY_MEDIUM): the peer raycode's speed is compared with. Robust adds
-// RTC_SCENE_FLAG_ROBUST and RTC_BUILD_QUALITY_HIGH (the agreement tests' peer: watertight, like
-// raycode's triangle test), which makes Embree slower.
-enum class EmbreeBuild { Default, Robust };
-// "default", "robust".
+// RTC_BUILD_QUALITY_MEDIUM); High asks for RTC_BUILD_QUALITY_HIGH (Embree's SBVH-style build with
+// spatial splits) and no scene flags. raycode's speed is compared with the faster of those two
+// (issue 19). Robust adds RTC_SCENE_FLAG_ROBUST to High (the agreement tests' peer: watertight,
+// like raycode's triangle test), which makes Embree slower.
+enum class EmbreeBuild { Default, High, Robust };
+// Every build, in the order bench writes their rows.
+inline constexpr EmbreeBuild kEmbreeBuilds[] = {EmbreeBuild::Default, EmbreeBuild::High,
+                                                EmbreeBuild::Robust};
+// "default", "high", "robust".
 const char* embree_build_id(EmbreeBuild b);
 
 class EmbreeScene {

@@ -117,7 +117,7 @@ def test_cli_mode_writes_every_sample_and_prints_the_tables(tmp_path):
     orders = [r["order"] for r in run["rounds"]]
     assert len(orders) == 2 and len(orders[0]) == 4 and orders[1] == orders[0][1:] + orders[0][:1]
     assert run["rounds"][1]["methods"] == "raycode-geo,stack-dist"
-    methods = {"stack-dist", "raycode-geo"} | ({_tables.EMBREE} if run["embree"]["new"] else set())
+    methods = {"stack-dist", "raycode-geo"} | (set(_tables.EMBREE_ROWS) if run["embree"]["new"] else set())
     assert len(run["series"]) == 4 * len(methods)
     for s in run["series"]:
         assert s["method"] in methods and s["rays"] == 1024 and s["kind"] == "primary"
@@ -152,3 +152,22 @@ def test_python_mode_times_the_module_in_rounds(tmp_path):
     assert "raycode raycode-geo (trace)" in labels and "raycode stack-dist (trace)" in labels
     assert all(len(s["seconds"]) == 2 and s["rays"] == 1024 for s in run["series"])
     assert "× raycode raycode-geo (trace) [95%]" in printed
+
+
+def test_embree_baseline_is_the_faster_of_default_and_high():
+    """Ratios against Embree divide by the faster of its default and HIGH builds (issue 19); the
+    robust build, slower by design, is never the baseline even when it is the only fast one."""
+    def series(method, secs):
+        return {"binary": "new", "scene": "s", "builder": "sah", "isa": "auto", "kind": "primary",
+                "threads": 1, "method": method, "seconds": secs, "rays": 100}
+    by = {"embree-default": series("embree-default", [2.0] * 5),
+          "embree-high": series("embree-high", [1.5] * 5),
+          "embree-robust": series("embree-robust", [1.0] * 5)}
+    assert _tables.embree_baseline(by)["method"] == "embree-high"
+    by["embree-default"]["seconds"] = [1.2] * 5
+    assert _tables.embree_baseline(by)["method"] == "embree-default"
+    assert _tables.embree_baseline({"embree-robust": by["embree-robust"]}) is None
+    run = {"series": [*by.values(), series("wide8-stack", [0.6] * 5)], "rounds": [{}] * 5}
+    table = _tables.embree_table(run)
+    assert "| wide8-stack |" in table and "embree-default" in table
+    assert "2.000 [" in table  # 1.2 s / 0.6 s

@@ -123,8 +123,9 @@ def run_rounds(run: dict, args, binaries: dict[str, str], rounds: int) -> None:
                 doc = json.loads(out.read_text())
                 embree[c.binary] = doc.get("embree")
                 if methods_list is None:
+                    peers = doc.get("embree") or []
                     methods_list = list(dict.fromkeys(row["method"] for row in doc["results"]
-                                                      if row["method"] != doc.get("embree")))
+                                                      if row["method"] not in peers))
                     methods = round_methods(methods_list, r)
                 for row in doc["results"]:
                     key = {"binary": c.binary, "scene": c.scene, "builder": c.builder,

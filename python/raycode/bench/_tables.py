@@ -1,6 +1,10 @@
 """The ratio tables of a run (Markdown): per ray set each method against the baseline method and
-against Embree, and each builder, instruction set or binary against the first (the old binary
-with --against). Every ratio is raycode._ratio.paired_ratio of two series of the same run."""
+against Embree, the fastest raycode method against Embree, and each builder, instruction set or
+binary against the first (the old binary with --against). Every ratio is
+raycode._ratio.paired_ratio of two series of the same run.
+
+Embree's baseline is the faster (lower median time) of its default and HIGH-quality builds in
+each ray set (issue 19: the build a user would pick); its robust build is a row like any other."""
 from __future__ import annotations
 
 from typing import Iterable
@@ -10,10 +14,26 @@ import numpy as np
 from .._ratio import MIN_PAIRS, paired_ratio
 from ._record import KEY_FIELDS, values
 
-EMBREE = "embree-rtcIntersect1"
+#: The ids of `raycode bench`'s Embree rows (cli/cmd_bench.cpp), and the two its baseline is
+#: the faster of.
+EMBREE_ROWS = ("embree-default", "embree-high", "embree-robust")
+EMBREE_BASELINE = ("embree-default", "embree-high")
+#: The column heading of the Embree baseline.
+EMBREE = "Embree (faster of default, high)"
 #: The fields a method table is grouped by, and the ones compared value against value.
 SET_FIELDS = tuple(f for f in KEY_FIELDS if f != "method")
 COMPARED = ("binary", "builder", "isa")
+
+
+def is_embree(method: str) -> bool:
+    return method in EMBREE_ROWS
+
+
+def embree_baseline(by_method: dict[str, dict]) -> dict | None:
+    """The Embree series a set's methods are compared with: the faster of its default and HIGH
+    builds by median time (either alone when the other is missing; None without both)."""
+    rows = [by_method[m] for m in EMBREE_BASELINE if m in by_method]
+    return min(rows, key=lambda s: float(np.median(s["seconds"]))) if rows else None
 
 
 def _ratio(a: dict, b: dict):
@@ -65,7 +85,7 @@ def method_tables(run: dict, baseline: str | None = None) -> str:
     for _, rows in _groups(series, SET_FIELDS).items():
         by_method = {s["method"]: s for s in rows}
         base = by_method.get(baseline)
-        embree = by_method.get(EMBREE)
+        embree = embree_baseline(by_method)
         counters = any(s.get("counters") for s in rows)
         first = rows[0]
         threads = "thread" if first["threads"] == 1 else "threads"
@@ -75,7 +95,7 @@ def method_tables(run: dict, baseline: str | None = None) -> str:
         if base:
             head.append(f"× {baseline} [95%]")
         if embree:
-            head.append(f"× {EMBREE} [95%]")
+            head.append(f"× {embree['method']} [95%]")
         if counters:
             head += ["box tests", "box / oracle"]
         out.append("| " + " | ".join(head) + " |")
@@ -93,6 +113,27 @@ def method_tables(run: dict, baseline: str | None = None) -> str:
                          f"{orc:.3f}" if orc is not None else "-"]
             out.append("| " + " | ".join(line) + " |")
     return "\n".join(out) + "\n"
+
+
+def embree_table(run: dict) -> str:
+    """One row per ray set: the fastest raycode method (lowest median time) over the Embree
+    baseline, with the baseline's build named. Empty without Embree rows."""
+    out = []
+    shown = _varying(run["series"], SET_FIELDS)
+    for _, rows in _groups(run["series"], SET_FIELDS).items():
+        by_method = {s["method"]: s for s in rows}
+        embree = embree_baseline(by_method)
+        ours = [s for s in rows if not is_embree(s["method"])]
+        if not embree or not ours:
+            continue
+        best = min(ours, key=lambda s: float(np.median(s["seconds"])))
+        if not out:
+            out.append(f"\n### Fastest raycode method × {EMBREE} ({len(run['rounds'])} rounds)\n")
+            out.append("| set | fastest method | Mrays/s | Embree build | Mrays/s | × Embree [95%] |")
+            out.append("|---|---|---|---|---|---|")
+        out.append(f"| {_set_title(best, shown)} | {best['method']} | {mrays(best):.3f} | "
+                   f"{embree['method']} | {mrays(embree):.3f} | {cell(_ratio(best, embree))} |")
+    return "\n".join(out) + ("\n" if out else "")
 
 
 def compare_tables(run: dict) -> str:
@@ -143,4 +184,4 @@ def header(run: dict) -> str:
 
 
 def tables(run: dict, baseline: str | None = None) -> str:
-    return header(run) + method_tables(run, baseline) + compare_tables(run)
+    return header(run) + method_tables(run, baseline) + embree_table(run) + compare_tables(run)
