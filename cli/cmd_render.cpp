@@ -28,7 +28,7 @@ struct RenderArgs {
   std::string out;
   CameraOptions camera;
   uint32_t width = 640, height = 480;
-  std::string method = "stack-dist", builder = "sah", heat;
+  std::string method = "auto", builder = "sah", heat;
   std::optional<float> scale_max;
   uint32_t ao_samples = 16;
   std::string threads = "0";  // parse_thread_count: one message for every count out of range
@@ -48,7 +48,7 @@ int run_render(const RenderArgs& a) {
   check_output_path(a.out);
   if (a.method.find(',') != std::string::npos || a.method == "all")
     throw Error(fmt::format("--method {}: render takes one method id", a.method));
-  const Method method = parse_method(a.method);
+  const Method method = parse_method_or_auto(a.method, WideIsa::Auto);
   const Builder builder = parse_builder(a.builder);
   std::optional<HeatQuantity> heat;
   if (!a.heat.empty()) heat = parse_heat_quantity(a.heat);
@@ -116,7 +116,7 @@ Command add_render_command(CLI::App& app) {
   a->camera.add_to(sub);
   sub->add_option("--width", a->width, "Image width (default 640)");
   sub->add_option("--height", a->height, "Image height (default 480)");
-  sub->add_option("--method", a->method, "Method id tracing the image (default stack-dist)");
+  sub->add_option("--method", a->method, "Method id tracing the image (default auto: docs/methods.md)");
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--heat", a->heat,
                   "box_tests, node_visits or tri_tests: a heat map of that counter per primary ray "

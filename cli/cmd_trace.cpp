@@ -20,7 +20,7 @@ namespace {
 struct TraceArgs {
   std::string scene = kDefaultScene;
   std::string rays, out, stats;
-  std::string builder = "sah", method = "stack-dist", mode = "closest", device = "cpu";
+  std::string builder = "sah", method = "auto", mode = "closest", device = "cpu";
   std::string isa = "auto";
   std::string threads = "0";  // parse_thread_count: one message for every count out of range
   uint32_t repeat = 3;
@@ -50,13 +50,14 @@ int run_trace(const TraceArgs& a) {
     throw Error(fmt::format("unknown device '{}' (valid: cpu, gpu)", a.device));
   const bool on_gpu = a.device == "gpu";
   const Device dev = on_gpu ? Device::Gpu : Device::Cpu;
-  const std::vector<Method> methods = parse_cli_methods(a.method, dev);
+  const WideIsa isa = parse_cli_wide_isa(a.isa);
+  std::vector<bool> from_auto;
+  const std::vector<Method> methods = parse_cli_methods(a.method, dev, isa, &from_auto);
   for (Method m : methods) check_runs_on(m, dev);  // before anything is read
   const Builder builder = parse_builder(a.builder);
   const HitMode mode = parse_hit_mode(a.mode);
   if (a.repeat == 0) throw Error("--repeat must be at least 1");
   const uint32_t threads_opt = parse_thread_count(a.threads, "--threads");
-  const WideIsa isa = parse_cli_wide_isa(a.isa);
   if (std::string why; on_gpu && !gpu_available(&why)) throw Error("--device gpu: " + why);
   // The outputs are checked before any work: distinct paths, folders that can take them.
   std::vector<std::string> outputs;
@@ -85,9 +86,11 @@ int run_trace(const TraceArgs& a) {
   // so a failure leaves the previous outputs, never a mix of old and new.
   std::vector<PendingFile> pending;
   std::vector<Hit> hits(rays.size());
-  for (Method m : methods) {
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    const Method m = methods[mi];
     TraceOptions to{.method = m, .mode = mode, .threads = threads_opt, .seed = a.seed, .wide_isa = isa};
     RunStats s = accel_run_stats(accel, m, a.epo);
+    mark_auto(s, from_auto[mi]);
     if (!s.isa.empty() && isa != WideIsa::Auto) s.isa = std::string(wide_isa_id(isa));
     s.scene = scene.name;
     s.mode = std::string(hit_mode_id(mode));
@@ -122,8 +125,8 @@ int run_trace(const TraceArgs& a) {
                              s.counters->box_tests_per_oracle
                                  ? fmt::format("  box/oracle {:.3f}", *s.counters->box_tests_per_oracle)
                                  : "");
-    fmt::print("{:<13} {} rays  {} hits  {:.4f} s  {:.3f} Mrays/s ({} threads){}\n", method_id(m),
-               rays.size(), hit_count, s.seconds, s.rays_per_s() * 1e-6, threads, counters);
+    const std::string name = std::string(method_id(m)) + (from_auto[mi] ? " (auto)" : "");
+    fmt::print("{:<13} {} rays  {} hits  {:.4f} s  {:.3f} Mrays/s ({} threads){}\n", name, rays.size(), hit_count, s.seconds, s.rays_per_s() * 1e-6, threads, counters);
     if (!a.out.empty()) pending.push_back(prepare_hits_npy(outputs[pending.size()], hits));
     all.push_back(to_json(s));
   }
@@ -141,8 +144,8 @@ Command add_trace_command(CLI::App& app) {
   sub->add_option("--rays", a->rays, "Rays file (.npy float32 (N, 8))")->required();
   sub->add_option("--builder", a->builder, "sah, median or sbvh (default sah)");
   sub->add_option("--method", a->method,
-                  "Method id, a comma-separated list, or all (= every method of the device but "
-                  "brute); "
+                  "Method id, auto (the default: the fastest for this CPU, docs/methods.md), a "
+                  "comma-separated list, or all (= every method of the device but brute); "
                   "several methods write H.<method>.npy each and a JSON array of stats");
   sub->add_option("--mode", a->mode, "closest or any (default closest)");
   sub->add_option("--threads", a->threads, "Threads (0 = all cores, the default)");

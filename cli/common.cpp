@@ -40,13 +40,26 @@ Vec3f parse_vec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
-std::vector<Method> parse_cli_methods(const std::string& list, Device device) {
+std::vector<Method> parse_cli_methods(const std::string& list, Device device, WideIsa isa,
+                                      std::vector<bool>* from_auto) {
+  std::vector<Method> v;
+  std::vector<bool> automatic;
   if (list == "all") {
-    std::vector<Method> v = methods_on(device);
+    v = methods_on(device);
     v.erase(std::remove(v.begin(), v.end(), Method::Brute), v.end());
-    return v;
+  } else {
+    for (const std::string& id : split_commas(list)) {
+      automatic.push_back(id == kAutoMethodId);
+      v.push_back(parse_method_or_auto(id, isa, device));
+    }
   }
-  return parse_method_list(list);
+  automatic.resize(v.size(), false);
+  if (from_auto) *from_auto = automatic;
+  return v;
+}
+
+void mark_auto(RunStats& s, bool from_auto) {
+  if (from_auto) s.method_requested = std::string(kAutoMethodId);
 }
 
 uint32_t parse_thread_count(const std::string& text, const std::string& option) {

@@ -15,6 +15,7 @@
 #include "raycode/method.hpp"
 #include "raycode/raygen.hpp"
 #include "raycode/scene.hpp"
+#include "raycode/stats.hpp"
 #include "raycode/trace.hpp"
 #include "raycode/warp_model.hpp"
 
@@ -49,8 +50,13 @@ struct CameraOptions {
 };
 // The CLI's method lists: "all" = every method that runs on `device` except brute (O(N) per ray:
 // name it to run it), otherwise comma-separated ids (parse_method's errors; a GPU-only method
-// named for the CPU is check_method's error).
-std::vector<Method> parse_cli_methods(const std::string& list, Device device = Device::Cpu);
+// named for the CPU is check_method's error), where "auto" is choose_method(isa, device)'s
+// method (raycode/trace.hpp). from_auto, when given, gets per method whether "auto" named it.
+std::vector<Method> parse_cli_methods(const std::string& list, Device device = Device::Cpu,
+                                      WideIsa isa = WideIsa::Auto,
+                                      std::vector<bool>* from_auto = nullptr);
+// The stats of a method that "auto" named: "method_requested": "auto" beside the chosen one.
+void mark_auto(RunStats& s, bool from_auto);
 // A thread count (0 = all cores) of at most kMaxThreads; throws Error naming the option.
 uint32_t parse_thread_count(const std::string& text, const std::string& option);
 // --isa of trace and bench: the wide methods' instruction set (WideIsa); an unknown one or one

@@ -16,60 +16,14 @@
 #include "raycode/raygen.hpp"
 #include "raycode/render.hpp"
 #include "raycode/trace.hpp"
+#include "cli_support.hpp"
 #include "support.hpp"
 
 using namespace raycode;
+using namespace raycode::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct RunResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs the CLI with `args` (already shell-quoted where needed), capturing stdout and stderr.
-RunResult run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-// Built by appending: GCC 12 warns falsely (-Wrestrict) about "'" + std::string&&.
-std::string q(const fs::path& p) {
-  std::string s = "'";
-  s += p.string();
-  s += '\'';
-  return s;
-}
-
-// Exit non-zero, exactly one line on stderr, starting "raycode: error:" and naming `word`.
-void expect_clean_failure(const RunResult& r, const std::string& word, const std::string& what) {
-  EXPECT_NE(r.rc, 0) << what;
-  EXPECT_LT(r.rc, 128) << what << ": killed by a signal";
-  EXPECT_EQ(r.err.rfind("raycode: error: ", 0), 0u) << what << ": " << r.err;
-  ASSERT_FALSE(r.err.empty()) << what;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
-  EXPECT_NE(r.err.find(word), std::string::npos) << what << ": '" << word << "' not in: " << r.err;
-}
-
-template <class T>
-std::string raw(const std::vector<T>& v) {
-  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-}
 
 const char* const kScene = "proc:atrium";
 
@@ -163,20 +117,33 @@ TEST(Cli, InfoAndBenchRun) {
   r = run_cli(fmt::format("bench proc:soup --methods stack-dist --kinds primary,inside --width 16 --height 16 "
                           "--repeat 1 --json {}", q(dir / "bench.json")), dir);
   ASSERT_EQ(r.rc, 0) << r.err;
+  const char* embree_ids[] = {"embree-default", "embree-high", "embree-robust"};
+  for (const char* id : embree_ids) {
 #if RAYCODE_HAVE_EMBREE
-  EXPECT_NE(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(id), std::string::npos) << r.out;
 #else
-  EXPECT_EQ(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find(id), std::string::npos) << r.out;
 #endif
+  }
   const nlohmann::json b = nlohmann::json::parse(slurp(dir / "bench.json"));
   EXPECT_FALSE(b["results"].empty());
-  for (const auto& row : b["results"]) EXPECT_GT(row["rays_per_s"].get<double>(), 0.0);
+  for (const auto& row : b["results"]) {
+    EXPECT_GT(row["rays_per_s"].get<double>(), 0.0);
+    EXPECT_NEAR(row["ns_per_ray"].get<double>(), 1e9 / row["rays_per_s"].get<double>(),
+                1e-6 * row["ns_per_ray"].get<double>());
+    if (row.contains("counters"))
+      EXPECT_NEAR(row["ns_per_box_test"].get<double>(),
+                  row["ns_per_ray"].get<double>() / row["counters"]["box_tests"].get<double>(), 1e-9);
+    else
+      EXPECT_TRUE(row["ns_per_box_test"].is_null());
+  }
 #if RAYCODE_HAVE_EMBREE
-  EXPECT_EQ(b["embree"], "embree-rtcIntersect1");
+  EXPECT_EQ(b["embree"], nlohmann::json(std::vector<std::string>(std::begin(embree_ids), std::end(embree_ids))));
 #else
   EXPECT_TRUE(b["embree"].is_null());
 #endif
 }
+
 
 TEST(Cli, BadInputsFailWithOneLine) {
   const fs::path dir = test::temp_dir("cli_bad");

@@ -36,6 +36,8 @@ struct RunStats {
   std::string scene;
   uint64_t triangles = 0;
   std::string builder, method, mode, device;
+  // "auto" when the method was choose_method's pick (raycode/trace.hpp); empty when named.
+  std::string method_requested;
   uint32_t threads = 0;      // the actual count (never 0)
   uint64_t rays = 0;
   double seconds = 0;        // best of the timed repeats, after one warm-up

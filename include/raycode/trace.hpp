@@ -26,6 +26,26 @@ bool wide_isa_available(WideIsa isa);
 // What Auto resolves to here: Avx512, else Avx2, else Scalar.
 WideIsa best_wide_isa();
 
+// --method auto (the default of trace, bench, render and the Python calls): the method
+// choose_method picks. "auto" is no row of RAYCODE_METHODS; every caller resolves it to a real
+// method before a build and records both (stats JSON "method" = chosen, "method_requested" =
+// "auto").
+inline constexpr std::string_view kAutoMethodId = "auto";
+// A method the rule chose, and the reason its row gives (docs/methods.md, "auto").
+struct MethodChoice {
+  Method method = Method::StackDist;
+  std::string_view reason;
+};
+// The rule of auto: the first row of its table (src/trace/choose_method.cpp; docs/methods.md
+// prints it) for `device` whose instruction set `isa` reaches (Auto = best_wide_isa()). The
+// last row of each device always matches. Before a build: which layout to make.
+MethodChoice choose_method(WideIsa isa, Device device = Device::Cpu);
+// The same rule for an accel already built: rows whose layout `accel` lacks are passed over
+// (an accel made for other methods), ending at the first method check_method accepts.
+MethodChoice choose_method(const Accel& accel, WideIsa isa, Device device = Device::Cpu);
+// parse_method, plus "auto" → choose_method(isa, device).method.
+Method parse_method_or_auto(std::string_view id, WideIsa isa, Device device = Device::Cpu);
+
 struct TraceOptions {
   Method method = Method::StackDist;
   HitMode mode = HitMode::Closest;

@@ -81,6 +81,17 @@ class Accel:
         return self._core.methods
 
     @property
+    def auto_method(self) -> str:
+        """The method ``method="auto"`` traces with: the first row of the library's rule
+        (docs/methods.md) whose instruction set this CPU has and whose layout this accel holds."""
+        return self._core.auto_method
+
+    @property
+    def auto_reason(self) -> str:
+        """Why the rule picks :attr:`auto_method` (its row's reason)."""
+        return self._core.auto_reason
+
+    @property
     def layout_nodes(self) -> dict[str, int]:
         """Nodes of the node layout each method traverses (method id → nodes)."""
         return {m: self._core.layout_nodes(m) for m in self.methods}
@@ -103,7 +114,7 @@ class Accel:
 
     # --- tracing ----------------------------------------------------------------------------
     def trace(self, rays: Any = None, *, origins: Any = None, directions: Any = None,
-              tmin: Any = 0.0, tmax: Any = np.inf, method: str = "raycode-geo",
+              tmin: Any = 0.0, tmax: Any = np.inf, method: str = "auto",
               mode: str = "closest", threads: int = 0, count: bool = False,
               seed: int = 1) -> dict[str, np.ndarray]:
         """Trace rays (N, 8) — ox oy oz tmin dx dy dz tmax, the rays .npy rows — or
@@ -112,7 +123,8 @@ class Accel:
         A C-order float32 ``rays`` array is traced where it lies (no copy); other real dtypes and
         layouts are converted first. Directions need not be unit length: t is in units of |dir|.
 
-        method: any id of ``raycode.METHODS``; mode: ``"closest"`` or ``"any"`` (the first hit
+        method: ``"auto"`` (the default: :attr:`auto_method`, the fastest method here by the rule
+        of docs/methods.md) or any id of ``raycode.METHODS``; mode: ``"closest"`` or ``"any"`` (the first hit
         found in [tmin, tmax]); threads: 0 = all cores; seed: stack-random's per-ray order.
 
         Returns a dict of (N,) arrays ``t`` (float32, inf for a miss), ``prim`` (uint32, the
@@ -160,7 +172,7 @@ class Accel:
 
     # --- Open3D's RaycastingScene calls ------------------------------------------------------
     def cast_rays(self, rays: Any, nthreads: int = 0, *,
-                  method: str = "raycode-geo") -> dict[str, np.ndarray]:
+                  method: str = "auto") -> dict[str, np.ndarray]:
         """Open3D's ``RaycastingScene.cast_rays``: rays (..., 6) as ox oy oz dx dy dz, traced from
         t = 0 to inf. Returns numpy arrays of Open3D's keys, shapes, dtypes and miss values:
         ``t_hit`` (...) float32 (inf), ``geometry_ids`` (...) uint32 (0 for this accel's one
@@ -188,7 +200,7 @@ class Accel:
         }
 
     def test_occlusions(self, rays: Any, tnear: float = 0.0, tfar: float = np.inf,
-                        nthreads: int = 0, *, method: str = "raycode-geo") -> np.ndarray:
+                        nthreads: int = 0, *, method: str = "auto") -> np.ndarray:
         """Open3D's ``RaycastingScene.test_occlusions``: whether each ray (..., 6) hits anything
         with t in [tnear, tfar] (any-hit tracing). Returns a bool array of shape (...)."""
         r6, lead = self._open3d_rays(rays)

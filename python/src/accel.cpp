@@ -47,7 +47,7 @@ Accel build(const Scene& scene, const std::string& builder, uint64_t threads,
   if (methods) {
     o.methods.clear();
     for (const std::string& id : *methods)
-      o.methods.push_back(value_errors([&] { return parse_method(id); }));
+      o.methods.push_back(value_errors([&] { return parse_method_or_auto(id, WideIsa::Auto); }));
   }
   check_thread_count(threads);
   o.sah.threads = o.median.threads = o.sbvh.sah.threads = uint32_t(threads);
@@ -78,11 +78,17 @@ std::vector<std::string> cpu_method_ids() {
   return available_methods(build_accel(one, Builder::Sah));
 }
 
+// A method id, or "auto": choose_method's pick among the layouts this accel holds.
+Method method_of(const Accel& a, const std::string& id) {
+  if (id == kAutoMethodId) return choose_method(a, WideIsa::Auto).method;
+  return value_errors([&] { return parse_method(id); });
+}
+
 void trace_into(const Accel& a, const Rays& rays, const HitsOut& hits,
                 const std::optional<CountersOut>& counters, const std::string& method,
                 const std::string& mode, uint64_t threads, uint64_t seed, bool validate) {
   TraceOptions o;
-  o.method = value_errors([&] { return parse_method(method); });
+  o.method = method_of(a, method);
   o.mode = value_errors([&] { return parse_hit_mode(mode); });
   check_thread_count(threads);
   o.threads = uint32_t(threads);
@@ -127,7 +133,7 @@ void trace_unchunked(const Accel& a, const Rays& rays, const HitsOut& hits,
   if (hits.shape(0) != rays.shape(0))
     throw nb::value_error("trace: the outputs and the rays differ in length");
   TraceOptions o;
-  o.method = value_errors([&] { return parse_method(method); });
+  o.method = method_of(a, method);
   o.threads = uint32_t(threads);
   trace(a, {reinterpret_cast<const Ray*>(rays.data()), rays.shape(0)},
         {reinterpret_cast<Hit*>(hits.data()), hits.shape(0)}, o);
@@ -157,6 +163,14 @@ void bind_accel(nb::module_& m) {
           "peak_bytes", [](const Accel& a) { return a.stats.peak_bytes; },
           "The builder's peak working memory.")
       .def_prop_ro("methods", &available_methods, "Ids of the methods this accel can trace.")
+      .def_prop_ro(
+          "auto_method",
+          [](const Accel& a) { return std::string(method_id(choose_method(a, WideIsa::Auto).method)); },
+          "The method \"auto\" traces this accel with here (choose_method, docs/methods.md).")
+      .def_prop_ro(
+          "auto_reason",
+          [](const Accel& a) { return std::string(choose_method(a, WideIsa::Auto).reason); },
+          "The reason of auto's rule row for auto_method.")
       .def(
           "layout_nodes",
           [](const Accel& a, const std::string& id) {

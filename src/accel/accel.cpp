@@ -19,6 +19,21 @@ bool needs(const std::vector<Method>& methods, Layout l) {
   return false;
 }
 
+// Whether one of `methods` reads the per-reference triangles while tracing: every method of a
+// binary layout does (TriangleLeaf over ref_tris); brute reads the load-order triangles and the
+// wide methods their own leaf blocks (WideTriangles4), which are made from ref_tris once.
+bool reads_ref_tris(const std::vector<Method>& methods) {
+  for (Method m : methods)
+    if (m != Method::Brute && wide_width(m) == 0) return true;
+  return false;
+}
+
+// Frees a vector's memory, not only its elements.
+template <class T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
+
 }  // namespace
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options) {
@@ -56,9 +71,18 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   for (uint32_t l = kLayoutCount; l-- > 1;)
     if (needed[l]) needed[uint32_t(layout_from(Layout(l)))] = true;
   const LayoutInput input{a.tree, a.ref_tris, a.ref_prims, refs};
+  // The wide leaf blocks are the last layout made from ref_tris (the table puts every layout
+  // that reads them earlier; the wide node layouts read only the tree and the blocks), so when
+  // no method traces ref_tris they go as soon as the blocks exist: the collapse, the peak of a
+  // wide-only build, runs without them, and the accel keeps one copy of the triangles.
+  const bool keep_ref_tris = reads_ref_tris(methods);
   for_each_layout([&](auto tag) {
-    if (needed[uint32_t(decltype(tag)::value)])
-      build_layout<decltype(tag)::value>(a.layouts, input);
+    constexpr Layout L = decltype(tag)::value;
+    if (needed[uint32_t(L)]) build_layout<L>(a.layouts, input);
+    if (L == Layout::WideBlocks && !keep_ref_tris) {
+      release(a.ref_tris);
+      release(a.ref_prims);
+    }
   });
   for_each_layout([&](auto tag) { finish_layout<decltype(tag)::value>(a.layouts); });
   return a;

@@ -67,10 +67,6 @@ BuildContext::BuildContext(std::span<const Triangle> triangles, const TopDownCon
   // touched, and the rest are first touched by the tasks that fill them.
   refs_.reset(new PrimRef[cap_]);
   mem_.add(int64_t(cap_ * sizeof(PrimRef)));
-  if (n > kBigNode) {
-    scratch_.reset(new PrimRef[cap_]);
-    mem_.add(int64_t(cap_ * sizeof(PrimRef)));
-  }
 }
 
 BuildNode BuildContext::make_root() {
@@ -191,16 +187,22 @@ bool BuildContext::partition(const BuildNode& node, const CentroidMap& map, int 
       lo_off += b.lo.n, hi_off += b.hi.n;
       lo.merge(b.lo), hi.merge(b.hi);
     }
-    PrimRef* s = scratch_.get();
+    // The scratch of this node only, freed when it is partitioned: the big nodes are the top
+    // levels, so the build's later (and larger) node arrays never coexist with a whole-size
+    // scratch, and concurrent siblings' scratches sum to at most their parent's.
+    const std::unique_ptr<PrimRef[]> scratch(new PrimRef[n]);
+    mem_.add(int64_t(uint64_t(n) * sizeof(PrimRef)));
+    PrimRef* s = scratch.get();  // s[i - begin] for i in [begin, end)
     for_each_block(blocks, [&](uint32_t k) {
-      uint32_t l = blk[k].lower_offset, h = blk[k].upper_offset;
+      uint32_t l = blk[k].lower_offset - begin, h = blk[k].upper_offset - begin;
       const uint32_t b = begin + k * kBlock, e = std::min(end, b + kBlock);
       for (uint32_t i = b; i < e; ++i) s[is_lower(p[i]) ? l++ : h++] = p[i];
     });
     for_each_block(blocks, [&](uint32_t k) {
       const uint32_t b = begin + k * kBlock, e = std::min(end, b + kBlock);
-      std::copy(s + b, s + e, p + b);
+      std::copy(s + (b - begin), s + (e - begin), p + b);
     });
+    mem_.sub(int64_t(uint64_t(n) * sizeof(PrimRef)));
   }
   if (lo.n == 0 || hi.n == 0) return false;
   make_children(p, node, lo, hi, lower, upper);

@@ -128,7 +128,6 @@ class BuildContext {
   std::span<const Triangle> tris_;
   TopDownConfig cfg_;
   std::unique_ptr<PrimRef[]> refs_;
-  std::unique_ptr<PrimRef[]> scratch_;  // the stable partition of big nodes (cap entries)
   uint64_t cap_ = 0;
   MemCounter mem_;
 };

@@ -112,6 +112,7 @@ nlohmann::json to_json(const RunStats& s) {
       {"sah_cost", s.sah_cost},   {"refs", s.refs},           {"triangle_bytes", s.triangle_bytes},
       {"isa", s.isa.empty() ? nlohmann::json() : nlohmann::json(s.isa)},
   };
+  if (!s.method_requested.empty()) j["method_requested"] = s.method_requested;
   if (s.epo) j["epo"] = *s.epo;
   if (s.collapse_ms) j["collapse_ms"] = *s.collapse_ms;
   if (s.counters) j["counters"] = to_json(*s.counters);

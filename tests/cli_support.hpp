@@ -1,0 +1,64 @@
+#pragma once
+// Running the raycode CLI from a test (test_cli*.cpp): its exit code and output, and the small
+// helpers those tests share.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace raycode::test {
+
+struct RunResult {
+  int rc = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs the CLI with `args` (already shell-quoted where needed), capturing stdout and stderr.
+inline RunResult run_cli(const std::string& args, const std::filesystem::path& dir) {
+  const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+// Built by appending: GCC 12 warns falsely (-Wrestrict) about "'" + std::string&&.
+inline std::string q(const std::filesystem::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += '\'';
+  return s;
+}
+
+// Exit non-zero, exactly one line on stderr, starting "raycode: error:" and naming `word`.
+inline void expect_clean_failure(const RunResult& r, const std::string& word, const std::string& what) {
+  EXPECT_NE(r.rc, 0) << what;
+  EXPECT_LT(r.rc, 128) << what << ": killed by a signal";
+  EXPECT_EQ(r.err.rfind("raycode: error: ", 0), 0u) << what << ": " << r.err;
+  ASSERT_FALSE(r.err.empty()) << what;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
+  EXPECT_NE(r.err.find(word), std::string::npos) << what << ": '" << word << "' not in: " << r.err;
+}
+
+template <class T>
+std::string raw(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+}  // namespace raycode::test

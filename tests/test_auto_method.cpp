@@ -1,0 +1,103 @@
+// --method auto (choose_method, docs/methods.md): the rule picks per ISA and device, passes over
+// layouts an accel lacks, and auto traces exactly as the method it chose. And the memory cuts of
+// a build made for fewer methods (per-reference triangles dropped for wide-only accels) leave
+// the hits and counters as they are.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "raycode/core/error.hpp"
+#include "raycode/trace.hpp"
+#include "support.hpp"
+
+namespace raycode {
+namespace {
+
+void expect_same(const std::vector<Hit>& a, const std::vector<Hit>& b, const std::string& ctx) {
+  ASSERT_EQ(a.size(), b.size()) << ctx;
+  for (size_t i = 0; i < a.size(); ++i)
+    ASSERT_EQ(std::memcmp(&a[i], &b[i], sizeof(Hit)), 0) << ctx << ": ray " << i;
+}
+
+void expect_same(const std::vector<RayCounters>& a, const std::vector<RayCounters>& b,
+                 const std::string& ctx) {
+  ASSERT_EQ(a.size(), b.size()) << ctx;
+  for (size_t i = 0; i < a.size(); ++i)
+    ASSERT_EQ(std::memcmp(&a[i], &b[i], sizeof(RayCounters)), 0) << ctx << ": ray " << i;
+}
+
+TEST(AutoMethod, RuleByIsaAndDevice) {
+  EXPECT_EQ(choose_method(WideIsa::Scalar).method, Method::StackDist);
+  EXPECT_EQ(choose_method(WideIsa::Avx2).method, Method::Wide8Stack);
+  EXPECT_EQ(choose_method(WideIsa::Avx512).method, Method::Wide8Stack);
+  EXPECT_EQ(choose_method(WideIsa::Auto).method, choose_method(best_wide_isa()).method);
+  EXPECT_EQ(choose_method(WideIsa::Auto, Device::Gpu).method, Method::GpuStackAila);
+  for (WideIsa isa : {WideIsa::Scalar, WideIsa::Avx2, WideIsa::Avx512}) {
+    EXPECT_FALSE(choose_method(isa).reason.empty());
+    EXPECT_TRUE(runs_on(choose_method(isa).method, Device::Cpu));
+  }
+  EXPECT_EQ(parse_method_or_auto("auto", WideIsa::Scalar), Method::StackDist);
+  EXPECT_EQ(parse_method_or_auto("raycode-geo", WideIsa::Avx2), Method::RaycodeGeo);
+  EXPECT_THROW(parse_method_or_auto("fastest", WideIsa::Auto), Error);
+}
+
+TEST(AutoMethod, PassesOverLayoutsTheAccelLacks) {
+  const Scene scene = make_procedural_scene("soup", 2000);
+  BuildOptions only_binary;
+  only_binary.methods = {Method::StackDist};
+  const Accel a = build_accel(scene, Builder::Sah, only_binary);
+  EXPECT_EQ(choose_method(a, WideIsa::Avx2).method, Method::StackDist);
+  BuildOptions only_wide;
+  only_wide.methods = {Method::Wide8Stack};
+  const Accel w = build_accel(scene, Builder::Sah, only_wide);
+  EXPECT_EQ(choose_method(w, WideIsa::Avx2).method, Method::Wide8Stack);
+  // The scalar row wants stack-dist, which this accel lacks; no later CPU row matches either.
+  EXPECT_THROW(choose_method(w, WideIsa::Scalar), Error);
+}
+
+TEST(AutoMethod, TracesAsTheChosenMethod) {
+  const Scene scene = make_procedural_scene("atrium", 20000);
+  const Accel a = build_accel(scene, Builder::Sbvh);
+  const std::vector<Ray> rays = test::test_rays(scene, 3000);
+  for (WideIsa isa : {WideIsa::Scalar, WideIsa::Auto}) {
+    const Method chosen = choose_method(a, isa).method;
+    EXPECT_EQ(chosen, choose_method(isa).method);
+    for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
+      std::vector<Hit> via_auto(rays.size()), named(rays.size());
+      trace(a, rays, via_auto, {.method = parse_method_or_auto("auto", isa), .mode = mode, .wide_isa = isa});
+      trace(a, rays, named, {.method = chosen, .mode = mode, .wide_isa = isa});
+      expect_same(via_auto, named, std::string(method_id(chosen)));
+      EXPECT_EQ(test::compare_with_brute(a, rays, chosen, mode, "auto"), 0u) << method_id(chosen);
+    }
+  }
+}
+
+// A wide-only accel drops the per-reference triangles once its leaf blocks exist; what it
+// traces is the same, bit for bit, counters included, for every builder.
+TEST(AutoMethod, WideOnlyAccelKeepsHitsAndCounters) {
+  const Scene scene = make_procedural_scene("spheres", 30000);
+  const std::vector<Ray> rays = test::test_rays(scene, 2000);
+  for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+    const Accel all = build_accel(scene, b);
+    BuildOptions o;
+    o.methods = {Method::Wide8Stack, Method::Wide4Raycode};
+    const Accel wide = build_accel(scene, b, o);
+    EXPECT_TRUE(wide.ref_tris.empty() && wide.ref_prims.empty()) << builder_id(b);
+    EXPECT_FALSE(all.ref_tris.empty()) << builder_id(b);
+    EXPECT_EQ(wide.stats.sah_cost, all.stats.sah_cost) << builder_id(b);
+    for (Method m : o.methods)
+      for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
+        std::vector<Hit> h1(rays.size()), h2(rays.size());
+        std::vector<RayCounters> c1, c2;
+        trace(all, rays, h1, {.method = m, .mode = mode}, &c1);
+        trace(wide, rays, h2, {.method = m, .mode = mode}, &c2);
+        const std::string ctx = std::string(builder_id(b)) + " " + std::string(method_id(m));
+        expect_same(h1, h2, ctx);
+        expect_same(c1, c2, ctx);
+        EXPECT_EQ(wide.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
+      }
+  }
+}
+
+}  // namespace
+}  // namespace raycode
