@@ -1,6 +1,7 @@
-// Thin __global__ wrappers: one thread per ray, the body is trace_ray (traverse/trace_ray.hpp), the
-// same code the CPU batch tracer runs (trace_one; the counting build with Counting).
-// gpu-stack-aila runs as Aila & Laine's persistent warps (persistent_kernel).
+// One thin __global__ wrapper: one thread per ray, the body is trace_ray (traverse/trace_ray.hpp),
+// the same code the CPU batch tracer runs (trace_one; the counting build with Counting). Every
+// method runs as Aila & Laine's persistent warps (persistent_kernel), so that the methods'
+// kernel times compare traversals, not launch shapes.
 #include <cuda_runtime.h>
 
 #include <type_traits>
@@ -19,13 +20,6 @@ __device__ void trace_one(const TraceViews& v, const Ray* rays, Hit* hits, RayCo
   trace_ray<M, HitKind, CountKind>(v, rays[i], i, h, ctr);
   hits[i] = h;
   if constexpr (std::is_same_v<CountKind, Counting>) counters[i] = ctr.c;
-}
-
-template <Method M, class HitKind, class CountKind>
-__global__ void trace_kernel(TraceViews v, const Ray* rays, Hit* hits, RayCounters* counters,
-                             uint32_t n) {
-  const uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-  if (i < n) trace_one<M, HitKind, CountKind>(v, rays, hits, counters, i);
 }
 
 // The next unclaimed ray of a persistent launch.
@@ -65,24 +59,13 @@ static void launch_persistent(const TraceViews& v, const Ray* rays, Hit* hits, u
   persistent_kernel<M, HitKind, CountKind><<<grid, block, 0, s>>>(v, rays, hits, counters, n);
 }
 
-template <Method M, class HitKind, class CountKind>
-static void launch_count_kind(const TraceViews& v, const Ray* rays, Hit* hits, uint32_t n,
-                              RayCounters* counters, cudaStream_t s) {
-  if constexpr (M == Method::GpuStackAila) {
-    launch_persistent<M, HitKind, CountKind>(v, rays, hits, n, counters, s);
-  } else {
-    const uint32_t block = 128, grid = (n + block - 1) / block;
-    trace_kernel<M, HitKind, CountKind><<<grid, block, 0, s>>>(v, rays, hits, counters, n);
-  }
-}
-
 template <Method M, class HitKind>
 static void launch_kind(const TraceViews& v, const Ray* rays, Hit* hits, uint32_t n,
                         RayCounters* counters, cudaStream_t s) {
   if (counters)
-    launch_count_kind<M, HitKind, Counting>(v, rays, hits, n, counters, s);
+    launch_persistent<M, HitKind, Counting>(v, rays, hits, n, counters, s);
   else
-    launch_count_kind<M, HitKind, Plain>(v, rays, hits, n, counters, s);
+    launch_persistent<M, HitKind, Plain>(v, rays, hits, n, counters, s);
 }
 
 bool launch_trace(Method m, bool any_hit, const TraceViews& v, const Ray* rays, Hit* hits,
