@@ -171,3 +171,21 @@ def test_embree_baseline_is_the_faster_of_default_and_high():
     table = _tables.embree_table(run)
     assert "| wide8-stack |" in table and "embree-default" in table
     assert "2.000 [" in table  # 1.2 s / 0.6 s
+
+
+def test_cost_model_recovers_exact_constants():
+    """On series that follow the model exactly, the fit gives its constants back and every
+    method sits at 1.00 of it."""
+    from raycode.bench import _cost
+    series = []
+    for i, (method, nodes, boxes, tris) in enumerate([("wide8-stack", 10, 80, 20),
+                                                      ("wide8-stack", 14, 112, 12),
+                                                      ("stack-dist", 0, 90, 8),
+                                                      ("stack-dist", 0, 60, 30)]):
+        ns = 20.0 * nodes + 3.0 * (boxes if not method.startswith("wide") else 0) + 10.0 * tris
+        series.append({"method": method, "threads": 1, "rays": 1000, "seconds": [ns * 1e-6] * 3,
+                       "counters": {"node_visits": nodes, "box_tests": boxes, "tri_tests": tris}})
+    coef, methods = _cost.fit({"series": series})
+    assert np.allclose(coef, [20.0, 3.0, 10.0])
+    assert all(abs(med - 1) < 1e-9 for _, med, _, _ in methods)
+    assert "| wide8-stack | 1.00 |" in _cost.table({"series": series})

@@ -4,6 +4,7 @@
           binaries (--against OLD_BIN); writes run.json and prints the ratio tables
   python  the Python module against Open3D and trimesh (+ embreex) in one process, in rounds
   show    the tables of a saved run.json
+  cost    the cost model of docs/wide.md fitted to a saved cli run.json
 """
 from __future__ import annotations
 
@@ -40,12 +41,19 @@ def parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show", help="print the tables of a saved run")
     show.add_argument("run", type=Path)
     show.add_argument("--baseline", help="compare the methods with this one instead")
+    cost = sub.add_parser("cost", help="fit the cost model of docs/wide.md to a saved cli run")
+    cost.add_argument("run", type=Path)
+    cost.add_argument("--threads", type=int, default=1, help="the thread count fitted (1)")
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     from . import _tables
     args = parser().parse_args(argv)
+    if args.mode == "cost":
+        from . import _cost
+        print(_cost.table(_record.read(args.run), args.threads), end="")
+        return 0
     if args.mode == "show":
         print(_tables.tables(_record.read(args.run), args.baseline), end="")
         return 0
