@@ -27,7 +27,7 @@ void expect_same(const std::vector<RayCounters>& a, const std::vector<RayCounter
 }
 
 TEST(AutoMethod, RuleByIsaAndDevice) {
-  EXPECT_EQ(choose_method(WideIsa::Scalar).method, Method::StackDist);
+  EXPECT_EQ(choose_method(WideIsa::Scalar).method, Method::Wide8Stack);
   EXPECT_EQ(choose_method(WideIsa::Avx2).method, Method::Wide8Stack);
   EXPECT_EQ(choose_method(WideIsa::Avx512).method, Method::Wide8Stack);
   EXPECT_EQ(choose_method(WideIsa::Auto).method, choose_method(best_wide_isa()).method);
@@ -36,7 +36,7 @@ TEST(AutoMethod, RuleByIsaAndDevice) {
     EXPECT_FALSE(choose_method(isa).reason.empty());
     EXPECT_TRUE(runs_on(choose_method(isa).method, Device::Cpu));
   }
-  EXPECT_EQ(parse_method_or_auto("auto", WideIsa::Scalar), Method::StackDist);
+  EXPECT_EQ(parse_method_or_auto("auto", WideIsa::Scalar), Method::Wide8Stack);
   EXPECT_EQ(parse_method_or_auto("raycode-geo", WideIsa::Avx2), Method::RaycodeGeo);
   EXPECT_THROW(parse_method_or_auto("fastest", WideIsa::Auto), Error);
 }
@@ -51,8 +51,11 @@ TEST(AutoMethod, PassesOverLayoutsTheAccelLacks) {
   only_wide.methods = {Method::Wide8Stack};
   const Accel w = build_accel(scene, Builder::Sah, only_wide);
   EXPECT_EQ(choose_method(w, WideIsa::Avx2).method, Method::Wide8Stack);
-  // The scalar row wants stack-dist, which this accel lacks; no later CPU row matches either.
-  EXPECT_THROW(choose_method(w, WideIsa::Scalar), Error);
+  EXPECT_EQ(choose_method(w, WideIsa::Scalar).method, Method::Wide8Stack);
+  // An accel with neither layout: no row matches.
+  BuildOptions only_skip;
+  only_skip.methods = {Method::SkipFixed};
+  EXPECT_THROW(choose_method(build_accel(scene, Builder::Sah, only_skip), WideIsa::Avx2), Error);
 }
 
 TEST(AutoMethod, TracesAsTheChosenMethod) {

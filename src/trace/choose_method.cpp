@@ -25,9 +25,11 @@ constexpr AutoRow kAutoRule[] = {
     {Device::Cpu, WideIsa::Avx2, Method::Wide8Stack,
      "8-wide nodes tested in one AVX2 instruction stream: the fastest CPU method on AVX2 "
      "(bench/results/embree-20261218)"},
+    {Device::Cpu, WideIsa::Scalar, Method::Wide8Stack,
+     "without SIMD, 8-wide nodes still visit fewer nodes than the binary stack and were never "
+     "slower than stack-dist in the study (bench/results/auto-rule-20261218)"},
     {Device::Cpu, WideIsa::Scalar, Method::StackDist,
-     "without SIMD a wide node costs eight scalar box tests; the binary stack with the nearer "
-     "child first does fewer"},
+     "the standard layout, for an accel made without the wide layouts"},
     {Device::Gpu, WideIsa::Scalar, Method::GpuStackAila,
      "the while-while kernel of Aila & Laine (HPG 2009), designed for SIMT warps (no device "
      "run has timed the kernels against each other yet)"},
