@@ -149,9 +149,9 @@ def test_python_mode_times_the_module_in_rounds(tmp_path):
     run = json.loads(out.read_text())
     assert run["mode"] == "python" and len(run["rounds"]) == 2
     labels = {s["method"] for s in run["series"]}
-    assert "raycode raycode-geo (trace)" in labels and "raycode stack-dist (trace)" in labels
+    assert "raycode auto (trace)" in labels and "raycode stack-dist (trace)" in labels
     assert all(len(s["seconds"]) == 2 and s["rays"] == 1024 for s in run["series"])
-    assert "× raycode raycode-geo (trace) [95%]" in printed
+    assert "× raycode auto (trace) [95%]" in printed
 
 
 def test_embree_baseline_is_the_faster_of_default_and_high():

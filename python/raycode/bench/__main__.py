@@ -24,7 +24,7 @@ def _common(p: argparse.ArgumentParser, name: str) -> None:
                    help="the run's JSON file (default bench/results/NAME-YYYYMMDD/run.json)")
     p.add_argument("--commit", help="the raycode commit timed, when git cannot tell it")
     p.add_argument("--baseline", help="the method the others are compared with "
-                   "(default stack-dist; python: raycode raycode-geo)")
+                   "(default stack-dist; python: raycode auto)")
 
 
 def parser() -> argparse.ArgumentParser:

@@ -24,7 +24,7 @@ def add_arguments(p) -> None:
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--threads-list", default="1,all", help="comma-separated; all = every core")
     p.add_argument("--repeat", type=int, default=3, help="timed calls per sample, the best counts")
-    p.add_argument("--method", default="raycode-geo", help="raycode's method (default raycode-geo)")
+    p.add_argument("--method", default="auto", help="raycode's method (default auto: docs/methods.md)")
     p.add_argument("--no-peers", action="store_true", help="raycode's tracers only")
 
 
