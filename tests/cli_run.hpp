@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace raycode::test {
 
@@ -56,6 +57,12 @@ inline void expect_clean_failure(const RunResult& r, const std::string& word,
   ASSERT_FALSE(r.err.empty()) << what;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
   EXPECT_NE(r.err.find(word), std::string::npos) << what << ": '" << word << "' not in: " << r.err;
+}
+
+// The bytes of a vector, for comparing files and arrays bit for bit.
+template <class T>
+std::string raw(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
 }  // namespace raycode::test

@@ -20,19 +20,10 @@
 #include "support.hpp"
 
 using namespace raycode;
-using test::expect_clean_failure;
-using test::RunResult;
-using test::q;
-using test::run_cli;
-using test::slurp;
+using namespace raycode::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-template <class T>
-std::string raw(const std::vector<T>& v) {
-  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-}
 
 const char* const kScene = "proc:atrium";
 
@@ -126,20 +117,33 @@ TEST(Cli, InfoAndBenchRun) {
   r = run_cli(fmt::format("bench proc:soup --methods stack-dist --kinds primary,inside --width 16 --height 16 "
                           "--repeat 1 --json {}", q(dir / "bench.json")), dir);
   ASSERT_EQ(r.rc, 0) << r.err;
+  const char* embree_ids[] = {"embree-default", "embree-high", "embree-robust"};
+  for (const char* id : embree_ids) {
 #if RAYCODE_HAVE_EMBREE
-  EXPECT_NE(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(id), std::string::npos) << r.out;
 #else
-  EXPECT_EQ(r.out.find("embree-rtcIntersect1"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find(id), std::string::npos) << r.out;
 #endif
+  }
   const nlohmann::json b = nlohmann::json::parse(slurp(dir / "bench.json"));
   EXPECT_FALSE(b["results"].empty());
-  for (const auto& row : b["results"]) EXPECT_GT(row["rays_per_s"].get<double>(), 0.0);
+  for (const auto& row : b["results"]) {
+    EXPECT_GT(row["rays_per_s"].get<double>(), 0.0);
+    EXPECT_NEAR(row["ns_per_ray"].get<double>(), 1e9 / row["rays_per_s"].get<double>(),
+                1e-6 * row["ns_per_ray"].get<double>());
+    if (row.contains("counters"))
+      EXPECT_NEAR(row["ns_per_box_test"].get<double>(),
+                  row["ns_per_ray"].get<double>() / row["counters"]["box_tests"].get<double>(), 1e-9);
+    else
+      EXPECT_TRUE(row["ns_per_box_test"].is_null());
+  }
 #if RAYCODE_HAVE_EMBREE
-  EXPECT_EQ(b["embree"], "embree-rtcIntersect1");
+  EXPECT_EQ(b["embree"], nlohmann::json(std::vector<std::string>(std::begin(embree_ids), std::end(embree_ids))));
 #else
   EXPECT_TRUE(b["embree"].is_null());
 #endif
 }
+
 
 TEST(Cli, BadInputsFailWithOneLine) {
   const fs::path dir = test::temp_dir("cli_bad");

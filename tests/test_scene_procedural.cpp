@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 
 #include "raycode/core/error.hpp"
 #include "raycode/geom/watertight.hpp"
@@ -13,6 +14,7 @@
 namespace raycode {
 namespace {
 
+namespace fs = std::filesystem;
 using test::expect_error;
 
 uint64_t scene_hash(const Scene& s) { return test::triangles_hash(s.triangles); }

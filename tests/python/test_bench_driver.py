@@ -117,7 +117,7 @@ def test_cli_mode_writes_every_sample_and_prints_the_tables(tmp_path):
     orders = [r["order"] for r in run["rounds"]]
     assert len(orders) == 2 and len(orders[0]) == 4 and orders[1] == orders[0][1:] + orders[0][:1]
     assert run["rounds"][1]["methods"] == "raycode-geo,stack-dist"
-    methods = {"stack-dist", "raycode-geo"} | ({_tables.EMBREE} if run["embree"]["new"] else set())
+    methods = {"stack-dist", "raycode-geo"} | (set(_tables.EMBREE_ROWS) if run["embree"]["new"] else set())
     assert len(run["series"]) == 4 * len(methods)
     for s in run["series"]:
         assert s["method"] in methods and s["rays"] == 1024 and s["kind"] == "primary"
@@ -149,6 +149,43 @@ def test_python_mode_times_the_module_in_rounds(tmp_path):
     run = json.loads(out.read_text())
     assert run["mode"] == "python" and len(run["rounds"]) == 2
     labels = {s["method"] for s in run["series"]}
-    assert "raycode raycode-geo (trace)" in labels and "raycode stack-dist (trace)" in labels
+    assert "raycode auto (trace)" in labels and "raycode stack-dist (trace)" in labels
     assert all(len(s["seconds"]) == 2 and s["rays"] == 1024 for s in run["series"])
-    assert "× raycode raycode-geo (trace) [95%]" in printed
+    assert "× raycode auto (trace) [95%]" in printed
+
+
+def test_embree_baseline_is_the_faster_of_default_and_high():
+    """Ratios against Embree divide by the faster of its default and HIGH builds (issue 19); the
+    robust build, slower by design, is never the baseline even when it is the only fast one."""
+    def series(method, secs):
+        return {"binary": "new", "scene": "s", "builder": "sah", "isa": "auto", "kind": "primary",
+                "threads": 1, "method": method, "seconds": secs, "rays": 100}
+    by = {"embree-default": series("embree-default", [2.0] * 5),
+          "embree-high": series("embree-high", [1.5] * 5),
+          "embree-robust": series("embree-robust", [1.0] * 5)}
+    assert _tables.embree_baseline(by)["method"] == "embree-high"
+    by["embree-default"]["seconds"] = [1.2] * 5
+    assert _tables.embree_baseline(by)["method"] == "embree-default"
+    assert _tables.embree_baseline({"embree-robust": by["embree-robust"]}) is None
+    run = {"series": [*by.values(), series("wide8-stack", [0.6] * 5)], "rounds": [{}] * 5}
+    table = _tables.embree_table(run)
+    assert "| wide8-stack |" in table and "embree-default" in table
+    assert "2.000 [" in table  # 1.2 s / 0.6 s
+
+
+def test_cost_model_recovers_exact_constants():
+    """On series that follow the model exactly, the fit gives its constants back and every
+    method sits at 1.00 of it."""
+    from raycode.bench import _cost
+    series = []
+    for i, (method, nodes, boxes, tris) in enumerate([("wide8-stack", 10, 80, 20),
+                                                      ("wide8-stack", 14, 112, 12),
+                                                      ("stack-dist", 0, 90, 8),
+                                                      ("stack-dist", 0, 60, 30)]):
+        ns = 20.0 * nodes + 3.0 * (boxes if not method.startswith("wide") else 0) + 10.0 * tris
+        series.append({"method": method, "threads": 1, "rays": 1000, "seconds": [ns * 1e-6] * 3,
+                       "counters": {"node_visits": nodes, "box_tests": boxes, "tri_tests": tris}})
+    coef, methods = _cost.fit({"series": series})
+    assert np.allclose(coef, [20.0, 3.0, 10.0])
+    assert all(abs(med - 1) < 1e-9 for _, med, _, _ in methods)
+    assert "| wide8-stack | 1.00 |" in _cost.table({"series": series})
