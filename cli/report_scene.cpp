@@ -132,6 +132,11 @@ json run_scene_builder(ReportScene& in, const Accel& accel, const std::vector<Me
   for (Method m : methods)
     layout_bytes[std::string(layout_id(layout_of(m)))] = accel.layout_bytes(m);
   b["layout_bytes"] = layout_bytes;
+  // What --method auto would trace on this accel: the report shows the default's choice.
+  const MethodChoice choice = choose_method(accel, WideIsa::Auto);
+  b["auto_method"] = {{"method", method_id(choice.method)},
+                      {"isa", wide_isa_id(best_wide_isa())},
+                      {"reason", std::string(choice.reason)}};
   json per_method = json::object();
   for (Method m : methods)
     per_method[std::string(method_id(m))] = {{"layout", layout_id(layout_of(m))},

@@ -226,6 +226,10 @@ def section_speed(data, derived, plots, embree_rates):
     for c in cases(data):
         cols = rate_columns([c])
         blocks += [h3(c.title), figure(plots.get(Job("speed", c.si, c.bi)), f"Rays per second, {c.title}")]
+        auto = c.builder.get("auto_method")
+        if auto:
+            blocks.append(para([f"--method auto (the default of trace, bench, render and the Python calls) "
+                                f"picks {auto['method']} for this accel on {auto['isa']}: {auto['reason']}."]))
         rows = [[m] + [c.num(m, "rays_per_s", *col, scale="1e-6") for col in cols]
                 + [c.get(m, "layout") or "n/a", c.num(m, "layout_bytes")] for m in c.methods]
         css = [None] * len(rows)
