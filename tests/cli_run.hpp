@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "raycode/npy.hpp"
+
 namespace raycode::test {
 
 struct RunResult {
@@ -34,11 +36,13 @@ inline std::string q(const std::filesystem::path& p) {
 }
 
 // Runs the CLI with `args` (already shell-quoted where needed), capturing stdout and stderr in
-// files of `dir`; rc is the exit code, or 128 + the signal that ended it.
-inline RunResult run_cli(const std::string& args, const std::filesystem::path& dir) {
+// files of `dir`; rc is the exit code, or 128 + the signal that ended it. `env`, when given, is
+// put before the binary ("env NAME=value ...").
+inline RunResult run_cli(const std::string& args, const std::filesystem::path& dir,
+                         const std::string& env = "") {
   const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd =
-      std::string("'") + RAYCODE_CLI_PATH + "' " + args + " >" + q(out) + " 2>" + q(err);
+  const std::string cmd = env + (env.empty() ? "'" : " '") + RAYCODE_CLI_PATH + "' " + args +
+                          " >" + q(out) + " 2>" + q(err);
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.rc =
@@ -58,6 +62,17 @@ inline void expect_clean_failure(const RunResult& r, const std::string& word,
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
   EXPECT_NE(r.err.find(word), std::string::npos) << what << ": '" << word << "' not in: " << r.err;
 }
+
+// A rays file of 64 rays that meet the procedural scenes' bounds, in dir (the small input of the
+// CLI tests).
+inline std::filesystem::path small_rays_file(const std::filesystem::path& dir) {
+  const std::filesystem::path rays = dir / "r.npy";
+  write_rays_npy(rays, std::vector<Ray>(64, Ray{{0.f, 1.f, -9.f}, 0.f, {0.f, 0.f, 1.f}, INFINITY}));
+  return rays;
+}
+
+// An OBJ file of one triangle.
+inline constexpr const char* kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
 // The bytes of a vector, for comparing files and arrays bit for bit.
 template <class T>

@@ -27,18 +27,12 @@ void expect_refused(const test::RunResult& r, const std::string& word, const std
   EXPECT_TRUE(r.out.empty()) << what << ": work before the error: " << r.out;
 }
 
-fs::path small_rays(const fs::path& dir) {
-  const fs::path rays = dir / "r.npy";
-  write_rays_npy(rays, std::vector<Ray>(64, Ray{{0.f, 1.f, -9.f}, 0.f, {0.f, 0.f, 1.f}, INFINITY}));
-  return rays;
-}
-
 }  // namespace
 
 TEST(CliOptions, NumbersAreRangeChecked) {
   const fs::path dir = test::temp_dir("cli_opt_numbers");
   const std::string trace =
-      fmt::format("trace --scene proc:soup:200 --rays {} ", q(small_rays(dir)));
+      fmt::format("trace --scene proc:soup:200 --rays {} ", q(test::small_rays_file(dir)));
   // Seeds: no sign, no exponent, no wrap-around to 2^64 - 1.
   for (const char* seed : {"-1", "18446744073709551616", "1e23", "1.5", "0x10", "''", "' 1'"})
     expect_refused(run_cli(trace + "--seed " + seed, dir), "--seed", std::string("--seed ") + seed);
@@ -76,7 +70,7 @@ TEST(CliOptions, ParseErrorsExitOne) {
 TEST(CliOptions, EmptyFileNamesAreRefused) {
   const fs::path dir = test::temp_dir("cli_opt_empty");
   const std::string trace =
-      fmt::format("trace --scene proc:soup:200 --rays {} ", q(small_rays(dir)));
+      fmt::format("trace --scene proc:soup:200 --rays {} ", q(test::small_rays_file(dir)));
   expect_refused(run_cli(trace + "--out ''", dir), "--out", "trace --out ''");
   expect_refused(run_cli(trace + "--stats ''", dir), "--stats", "trace --stats ''");
   expect_refused(run_cli("trace --rays ''", dir), "--rays", "trace --rays ''");
@@ -122,7 +116,7 @@ TEST(CliOptions, RaysRefusesWhatTraceWouldRefuse) {
 TEST(CliOptions, ThreadsPastTheCoresAreCapped) {
   const fs::path dir = test::temp_dir("cli_opt_threads");
   const std::string trace =
-      fmt::format("trace --scene proc:soup:200 --rays {} --repeat 1 ", q(small_rays(dir)));
+      fmt::format("trace --scene proc:soup:200 --rays {} --repeat 1 ", q(test::small_rays_file(dir)));
   ASSERT_EQ(run_cli(trace + "--stats " + q(dir / "all.json"), dir).rc, 0);
   const uint64_t cores = nlohmann::json::parse(slurp(dir / "all.json"))["threads"];
   const test::RunResult r = run_cli(trace + "--threads 4096 --stats " + q(dir / "many.json"), dir);

@@ -20,6 +20,7 @@
 
 using namespace raycode;
 using test::expect_clean_failure;
+using test::kTriangleObj;
 using test::q;
 using test::run_cli;
 using test::slurp;
@@ -31,9 +32,8 @@ namespace {
 struct TraceSetup {
   fs::path dir, rays;
   std::string trace;
-  explicit TraceSetup(const std::string& name) : dir(test::temp_dir(name)), rays(dir / "r.npy") {
-    write_rays_npy(rays,
-                   std::vector<Ray>(64, Ray{{0.f, 1.f, -9.f}, 0.f, {0.f, 0.f, 1.f}, INFINITY}));
+  explicit TraceSetup(const std::string& name)
+      : dir(test::temp_dir(name)), rays(test::small_rays_file(dir)) {
     trace = fmt::format("trace --scene proc:soup:200 --rays {} --repeat 1 ", q(rays));
   }
 };
@@ -45,8 +45,6 @@ std::vector<std::string> temporaries(const fs::path& dir) {
       v.push_back(e.path().filename().string());
   return v;
 }
-
-const char* const kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
 }  // namespace
 

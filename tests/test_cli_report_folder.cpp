@@ -20,6 +20,7 @@
 #include "support.hpp"
 
 using namespace raycode;
+using test::kTriangleObj;
 using test::q;
 using test::slurp;
 namespace fs = std::filesystem;
@@ -39,17 +40,15 @@ struct ReportSetup {
            "os.makedirs(os.path.join(d, 'plots'), exist_ok=True)\n"
            "open(os.path.join(d, 'index.html'), 'w').write('<html>stub</html>')\n";
   }
-  // The environment and binary that run the report with the stub page.
+  // The environment that runs the report with the stub page.
+  std::string env() const {
+    return fmt::format("env PYTHONPATH={} RAYCODE_PYTHON=python3 RAYCODE_CACHE=off", q(stub));
+  }
   std::string command(const std::string& args) const {
-    return fmt::format(
-        "env PYTHONPATH={} RAYCODE_PYTHON=python3 RAYCODE_CACHE=off '{}' report --quick {}",
-        q(stub), RAYCODE_CLI_PATH, args);
+    return fmt::format("{} '{}' report --quick {}", env(), RAYCODE_CLI_PATH, args);
   }
   test::RunResult run(const std::string& args) const {
-    const std::string cmd = command(args) + " >" + q(dir / "o.txt") + " 2>" + q(dir / "e.txt");
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(dir / "o.txt"),
-            slurp(dir / "e.txt")};
+    return test::run_cli("report --quick " + args, dir, env());
   }
 };
 
@@ -59,8 +58,6 @@ std::set<std::string> names_in(const fs::path& dir) {
     s.insert(e.path().filename().string());
   return s;
 }
-
-const char* const kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
 }  // namespace
 
