@@ -16,6 +16,7 @@ namespace nb = nanobind;
 void bind_scene(nb::module_& m);
 void bind_accel(nb::module_& m);
 void bind_raygen(nb::module_& m);
+void bind_query(nb::module_& m);
 
 // Runs f, whose every raycode::Error means that an argument was bad: ValueError.
 template <class F>

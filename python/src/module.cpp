@@ -10,4 +10,5 @@ NB_MODULE(_raycode, m) {
   raycode::python::bind_scene(m);
   raycode::python::bind_accel(m);
   raycode::python::bind_raygen(m);
+  raycode::python::bind_query(m);
 }

@@ -1,37 +1,16 @@
 #include "raycode/trace.hpp"
 
 #include <fmt/format.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "raycode/core/error.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/traverse/trace_ray.hpp"
 #include "raycode/traverse/oracle.hpp"
+#include "trace/parallel.hpp"
 #include "trace/wide_kernels.hpp"
 
 namespace raycode {
 namespace {
-
-// Runs body(begin, end) over [0, n) on `threads` threads (0 = all); one thread runs inline.
-template <class Body>
-void parallel_over(size_t n, uint32_t threads, Body&& body) {
-  if (threads == 1 || n < 64) {
-    body(size_t(0), n);
-    return;
-  }
-  auto run = [&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256),
-                      [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
-  };
-  if (threads == 0) {
-    run();
-  } else {
-    tbb::task_arena arena(static_cast<int>(threads));
-    arena.execute(run);
-  }
-}
 
 // The table of the wide methods' code for isa (Auto: the best here); Error when unavailable.
 const WideKernels& wide_kernels(WideIsa isa) {

@@ -49,6 +49,12 @@ struct Counters<Counting> {
         break;
     }
   }
+  // A point–box distance test of the closest-point traversals; a box farther than the best
+  // distance so far counts as box_beyond (past the closest hit, as for rays).
+  RAYCODE_HD void point_box_test(bool beyond) {
+    ++c.box_tests;
+    c.box_beyond += beyond ? 1u : 0u;
+  }
   RAYCODE_HD void tri_test(uint32_t n = 1) { c.tri_tests += n; }
   RAYCODE_HD void parent_step(uint32_t n = 1) { c.parent_steps += n; }
 };
@@ -57,6 +63,7 @@ template <>
 struct Counters<Plain> {
   RAYCODE_HD void node_visit(uint32_t = 1) {}
   RAYCODE_HD void box_test(const Box3f&, const BoxRay&, float, float) {}
+  RAYCODE_HD void point_box_test(bool) {}
   RAYCODE_HD void tri_test(uint32_t = 1) {}
   RAYCODE_HD void parent_step(uint32_t = 1) {}
 };
