@@ -11,7 +11,8 @@ CliApp::CliApp()
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
   commands = {add_info_command(app),  add_rays_command(app),   add_trace_command(app),
-              add_bench_command(app), add_render_command(app), add_report_command(app)};
+              add_bench_command(app), add_render_command(app), add_report_command(app),
+              add_query_command(app)};
 }
 
 const Command* parse_command_line(CliApp& cli, int argc, const char* const* argv, int& exit_code) {
@@ -46,7 +47,7 @@ const Command* parse_command_line(CliApp& cli, int argc, const char* const* argv
   }
   for (const auto& c : cli.commands)
     if (c.app->parsed()) return &c;
-  print_error("no subcommand given (info, rays, trace, bench, render, report)");
+  print_error("no subcommand given (info, rays, trace, bench, render, report, query)");
   return nullptr;
 }
 

@@ -9,7 +9,7 @@
 
 namespace raycode::cli {
 
-// The app with its subcommands (info, rays, trace, bench, render, report).
+// The app with its subcommands (info, rays, trace, bench, render, report, query).
 struct CliApp {
   CliApp();
   CliApp(const CliApp&) = delete;

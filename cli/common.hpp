@@ -33,6 +33,7 @@ Command add_trace_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_report_command(CLI::App& app);
+Command add_query_command(CLI::App& app);
 
 // The one way options take numbers and file names: bound through these, a value is checked as
 // the command line is parsed, and a bad one is a parse error naming the option (one line,

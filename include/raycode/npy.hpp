@@ -2,6 +2,7 @@
 // The .npy files of docs/formats.md (NumPy format v1.0 written, v1/v2/v3 read). Host only.
 //   rays: float32, shape (N, 8), C order: ox oy oz tmin dx dy dz tmax (= struct Ray)
 //   hits: structured [('t','<f4'), ('prim','<u4'), ('u','<f4'), ('v','<f4')], shape (N,)
+//   points: float32, shape (N, 3), C order (the query points of raycode query closest)
 // Readers throw raycode::Error with a one-line message naming the file and the problem
 // (not an npy file, unsupported version, wrong dtype or shape, Fortran order, truncated data).
 #include <cstdint>
@@ -42,6 +43,8 @@ void write_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& r
 std::vector<Ray> read_rays_npy(const std::filesystem::path& path);
 void write_hits_npy(const std::filesystem::path& path, const std::vector<Hit>& hits);
 std::vector<Hit> read_hits_npy(const std::filesystem::path& path);
+// Query points (raycode query closest): float32, shape (N, 3), C order.
+std::vector<Vec3f> read_points_npy(const std::filesystem::path& path);
 // The writers' first step: the complete file under a temporary name, renamed by commit(), so
 // that several outputs can all be written before any replaces its old file.
 PendingFile prepare_rays_npy(const std::filesystem::path& path, const std::vector<Ray>& rays);

@@ -204,6 +204,17 @@ uint64_t hits_count(const NpyHeader& h, const std::string& what) {
   return h.shape[0];
 }
 
+// Query points: float32 (N, 3), C order (raycode query closest --points).
+uint64_t points_count(const NpyHeader& h, const std::string& what) {
+  if (h.descr != kRaysDescr)
+    throw Error(fmt::format("{}: points must have dtype float32 ('<f4'), not {}", what, h.descr));
+  if (h.shape.size() != 2 || h.shape[1] != 3)
+    throw Error(fmt::format("{}: points must have shape (N, 3), not {}", what, shape_repr(h.shape)));
+  if (h.fortran_order)
+    throw Error(fmt::format("{}: points must be in C order, not Fortran order", what));
+  return h.shape[0];
+}
+
 // Reads a .npy file in two steps: the preamble, then (once the header says how many elements
 // and the file size agrees) the data straight into the array. Nothing is read from a file that
 // is not regular (/dev/zero would never end) and nothing beyond what the header promises.
@@ -355,5 +366,8 @@ PendingFile prepare_hits_npy(const std::filesystem::path& path, const std::vecto
   return PendingFile(path, {head, {reinterpret_cast<const char*>(hits.data()), hits.size() * sizeof(Hit)}});
 }
 std::vector<Hit> read_hits_npy(const std::filesystem::path& path) { return read_npy_file<Hit>(path, hits_count); }
+std::vector<Vec3f> read_points_npy(const std::filesystem::path& path) {
+  return read_npy_file<Vec3f>(path, points_count);
+}
 
 }  // namespace raycode
