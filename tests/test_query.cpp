@@ -126,6 +126,27 @@ TEST(Query, ClosestPointsAgreeWithBruteForEveryMethod) {
   }
 }
 
+// A batch large enough to be answered in Morton order gives each point the answer it gets alone
+// (and NaN points in it stay misses).
+TEST(Query, LargeBatchesAnswerEachPointAsAlone) {
+  const Scene s = make_procedural_scene("spheres", 2000);
+  const Accel a = build_accel(s, Builder::Sah);
+  std::vector<Vec3f> pts = test_points(s, 6000);
+  pts[17] = Vec3f{NAN, 0.f, 0.f};
+  for (ClosestMethod m : kClosestMethods) {
+    std::vector<ClosestPoint> batch(pts.size());
+    closest_points(a, pts, batch, {.method = m, .threads = 2});
+    for (size_t i = 0; i < pts.size(); i += 13) {
+      ClosestPoint alone;
+      closest_points(a, {&pts[i], 1}, {&alone, 1}, {.method = m, .threads = 1});
+      ASSERT_EQ(batch[i].prim, alone.prim) << i;
+      ASSERT_EQ(batch[i].d2, alone.d2) << i;
+    }
+    EXPECT_FALSE(batch[17].is_hit());
+    EXPECT_EQ(brute_closest(s, pts[5000]).d2, batch[5000].d2);
+  }
+}
+
 TEST(Query, ClosestPointLiesOnTheTriangleAndBeatsSamples) {
   SplitMix64 rng(5);
   auto u = [&] { return float(rng.uniform()) * 2.f - 1.f; };

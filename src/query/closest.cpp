@@ -1,4 +1,8 @@
 #include <fmt/format.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <utility>
 
 #include "raycode/core/error.hpp"
 #include "raycode/query.hpp"
@@ -29,14 +33,62 @@ void closest_point(const Accel& a, const LayoutViews& views, Vec3f p, ClosestPoi
     traverse_closest_trail(view<Layout::RaycodeGeo>(views), p, best_d2, leaf, ctr);
 }
 
+// Spreads the low 10 bits of x to every third bit (the Morton code's interleave).
+uint32_t spread_bits(uint32_t x) {
+  x &= 0x3FFu;
+  x = (x | (x << 16)) & 0x030000FFu;
+  x = (x | (x << 8)) & 0x0300F00Fu;
+  x = (x | (x << 4)) & 0x030C30C3u;
+  x = (x | (x << 2)) & 0x09249249u;
+  return x;
+}
+
+// The order the points are answered in: along a Morton curve over the scene's box, so that
+// successive queries walk the same nodes and triangles (a batch of scattered points otherwise
+// misses the caches at nearly every node). Each answer depends on its point alone, so the order
+// changes only the time. Small batches keep their own order.
+constexpr size_t kMortonMinPoints = 4096;
+std::vector<uint32_t> query_order(const Box3f& box, std::span<const Vec3f> points,
+                                  uint32_t threads) {
+  std::vector<uint32_t> order;
+  if (points.size() < kMortonMinPoints || box.is_empty() || points.size() > UINT32_MAX)
+    return order;
+  const Vec3f ext = box.extent();
+  const Vec3f scale{ext.x > 0 ? 1023.f / ext.x : 0.f, ext.y > 0 ? 1023.f / ext.y : 0.f,
+                    ext.z > 0 ? 1023.f / ext.z : 0.f};
+  std::vector<std::pair<uint32_t, uint32_t>> keyed(points.size());
+  parallel_over(points.size(), threads, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      const Vec3f q = (min(max(points[i], box.lo), box.hi) - box.lo) * scale;  // NaN: kept as is
+      auto cell = [](float c) { return c >= 0.f && c <= 1023.f ? uint32_t(c) : 0u; };
+      keyed[i] = {
+          spread_bits(cell(q.x)) | (spread_bits(cell(q.y)) << 1) | (spread_bits(cell(q.z)) << 2),
+          uint32_t(i)};
+    }
+  });
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  order.resize(keyed.size());
+  for (size_t k = 0; k < keyed.size(); ++k) order[k] = keyed[k].second;
+  return order;
+}
+
 template <ClosestMethod M>
 void closest_method(const Accel& a, std::span<const Vec3f> points, std::span<ClosestPoint> out,
                     uint32_t threads, std::vector<RayCounters>* counters) {
   const LayoutViews views = a.host_views();
+  Box3f root;  // the root's box, or empty for an empty tree
+  if constexpr (M == ClosestMethod::Stack) {
+    if (const Bvh32View v = view<Layout::Bvh32>(views); v.node_count) root = v.nodes[0].box;
+  } else {
+    if (const RayCodeView v = view<Layout::RaycodeGeo>(views); v.node_count) root = v.nodes[0].box;
+  }
+  const std::vector<uint32_t> order = query_order(root, points, threads);
+  auto index = [&](size_t k) { return order.empty() ? k : size_t(order[k]); };
   if (counters) {
     counters->assign(points.size(), RayCounters{});
     parallel_over(points.size(), threads, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) {
+      for (size_t k = b; k < e; ++k) {
+        const size_t i = index(k);
         Counters<Counting> ctr;
         closest_point<M>(a, views, points[i], out[i], ctr);
         (*counters)[i] = ctr.c;
@@ -45,7 +97,10 @@ void closest_method(const Accel& a, std::span<const Vec3f> points, std::span<Clo
   } else {
     parallel_over(points.size(), threads, [&](size_t b, size_t e) {
       Counters<Plain> ctr;
-      for (size_t i = b; i < e; ++i) closest_point<M>(a, views, points[i], out[i], ctr);
+      for (size_t k = b; k < e; ++k) {
+        const size_t i = index(k);
+        closest_point<M>(a, views, points[i], out[i], ctr);
+      }
     });
   }
 }
