@@ -89,8 +89,10 @@ int run_closest(const QueryArgs& a) {
   }
   const Scene scene = load_scene_cli(a.scene);
   if (a.random) pts = random_points(scene.bounds(), a.random, a.seed);
-  // Both layouts: auto's choice and every named method can run.
-  const Accel accel = build_accel_cli(scene, builder, {Method::StackDist, Method::DistTrail});
+  // Every closest-point method's layout: auto's choice and every named method can run.
+  const Accel accel = build_accel_cli(
+      scene, builder,
+      {Method::StackDist, Method::DistTrail, Method::Wide4Stack, Method::Wide8Stack});
   for (ClosestMethod& m : methods)
     if (uint32_t(m) == ~0u) m = choose_closest_method(accel);
   const uint32_t threads = resolve_threads(threads_opt);
@@ -212,9 +214,11 @@ Command add_query_command(CLI::App& app) {
                    "Instead of --points: N points uniform in the scene's box grown by 10%", 1,
                    uint64_t(1) << 32);
   add_count_option(closest, "--seed", a->seed, "Seed of --random (default 1)");
-  closest->add_option("--method", a->method,
-                      "auto (the default), closest-stack, closest-trail, a comma-separated list or "
-                      "all (interleaved rounds; --out holds the first method's answers)");
+  closest->add_option(
+      "--method", a->method,
+      "auto (the default), closest-stack, closest-trail, closest-wide4, closest-wide8, a "
+      "comma-separated list or "
+      "all (interleaved rounds; --out holds the first method's answers)");
   closest->add_flag("--count", a->count, "Also run the counting build: box tests, node visits");
   add_file_option(
       closest, "--out", a->out,

@@ -47,7 +47,8 @@ TEST(CliQuery, ClosestWritesTheLibrarysAnswerForEveryMethod) {
   const Accel a = build_accel(s, Builder::Sah);
   std::vector<ClosestPoint> want(pts.size());
   closest_points(a, pts, want, {});
-  for (const char* m : {"auto", "closest-stack", "closest-trail"}) {
+  for (const char* m :
+       {"auto", "closest-stack", "closest-trail", "closest-wide4", "closest-wide8"}) {
     const test::RunResult r = run_cli(
         fmt::format("query closest --scene proc:soup:300 --points {} --method {} --repeat 1 "
                     "--count --out {} --stats {}",
@@ -71,7 +72,7 @@ TEST(CliQuery, ClosestWritesTheLibrarysAnswerForEveryMethod) {
               dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(dir / "all.json"));
-  ASSERT_EQ(j.size(), 2u);
+  ASSERT_EQ(j.size(), size_t(kClosestMethodCount));
   EXPECT_EQ(j[1]["method"], "closest-trail");
   EXPECT_GT(j[1]["seconds_ratio_to_first"].get<double>(), 0.0);
 }

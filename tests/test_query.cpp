@@ -16,7 +16,8 @@
 namespace raycode {
 namespace {
 
-constexpr ClosestMethod kClosestMethods[] = {ClosestMethod::Stack, ClosestMethod::Trail};
+constexpr ClosestMethod kClosestMethods[] = {ClosestMethod::Stack, ClosestMethod::Trail,
+                                             ClosestMethod::Wide4, ClosestMethod::Wide8};
 constexpr Method kHitsMethods[] = {Method::StackDist, Method::Wide4Stack, Method::Wide8Stack};
 
 // Query points: random in the scene's box grown by half its size, the vertices, the centroids
@@ -111,12 +112,15 @@ TEST(Query, ClosestPointsAgreeWithBruteForEveryMethod) {
                         << ", brute d2 " << w.d2 << " prim " << w.prim;
         }
         EXPECT_GT(ctr[i].node_visits, 0u) << ctx;
-        EXPECT_LE(ctr[i].tri_tests, c.accel.ref_tris.size()) << ctx;
+        // Each reference at most once (the wide leaves may share a block: not bounded so).
+        if (m == ClosestMethod::Stack || m == ClosestMethod::Trail) {
+          EXPECT_LE(ctr[i].tri_tests, c.accel.ref_tris.size()) << ctx;
+        }
       }
-      // Both methods walk the same order: the same answer, whatever the ties.
-      if (first.empty()) {
+      // closest-trail walks closest-stack's order: the same answer, whatever the ties.
+      if (m == ClosestMethod::Stack) {
         first = got;
-      } else {
+      } else if (m == ClosestMethod::Trail) {
         for (size_t i = 0; i < pts.size(); ++i) {
           ASSERT_EQ(got[i].prim, first[i].prim) << ctx << ": point " << i;
           ASSERT_EQ(got[i].d2, first[i].d2) << ctx << ": point " << i;

@@ -10,6 +10,7 @@
 #include "raycode/traverse/closest_leaf.hpp"
 #include "raycode/traverse/closest_stack.hpp"
 #include "raycode/traverse/closest_trail.hpp"
+#include "raycode/traverse/closest_wide.hpp"
 #include "trace/parallel.hpp"
 
 namespace raycode {
@@ -24,13 +25,35 @@ void closest_point(const Accel& a, const LayoutViews& views, Vec3f p, ClosestPoi
                    Counters<CountKind>& ctr) {
   out = ClosestPoint{};
   if (point_problem(p)) return;
-  ClosestPointLeaf<CountKind> leaf{
-      a.ref_tris.data(), a.ref_prims.data(), uint32_t(a.ref_tris.size()), p, &out, &ctr};
   float best_d2 = INFINITY;
-  if constexpr (M == ClosestMethod::Stack)
-    traverse_closest_stack(view<Layout::Bvh32>(views), p, best_d2, leaf, ctr);
-  else
-    traverse_closest_trail(view<Layout::RaycodeGeo>(views), p, best_d2, leaf, ctr);
+  if constexpr (M == ClosestMethod::Wide4 || M == ClosestMethod::Wide8) {
+    constexpr uint32_t N = M == ClosestMethod::Wide4 ? 4 : 8;
+    const WideView<N> wv = view<closest_layout(M)>(views);
+    WideClosestPointLeaf<CountKind> leaf{wv.blocks, wv.block_count, p, &out, &ctr};
+    traverse_closest_wide<N>(wv, p, best_d2, leaf, ctr);
+  } else {
+    ClosestPointLeaf<CountKind> leaf{
+        a.ref_tris.data(), a.ref_prims.data(), uint32_t(a.ref_tris.size()), p, &out, &ctr};
+    if constexpr (M == ClosestMethod::Stack)
+      traverse_closest_stack(view<Layout::Bvh32>(views), p, best_d2, leaf, ctr);
+    else
+      traverse_closest_trail(view<Layout::RaycodeGeo>(views), p, best_d2, leaf, ctr);
+  }
+}
+
+// The box of the whole tree from method M's layout (empty for an empty tree).
+template <ClosestMethod M>
+Box3f root_box(const LayoutViews& views) {
+  Box3f root;
+  if constexpr (M == ClosestMethod::Wide4 || M == ClosestMethod::Wide8) {
+    const auto v = view<closest_layout(M)>(views);
+    if (v.node_count)
+      for (uint32_t s = 0; s < v.nodes[0].child_count; ++s) root.extend(v.nodes[0].box(s));
+  } else {
+    const auto v = view<closest_layout(M)>(views);
+    if (v.node_count) root = v.nodes[0].box;
+  }
+  return root;
 }
 
 // Spreads the low 10 bits of x to every third bit (the Morton code's interleave).
@@ -76,13 +99,7 @@ template <ClosestMethod M>
 void closest_method(const Accel& a, std::span<const Vec3f> points, std::span<ClosestPoint> out,
                     uint32_t threads, std::vector<RayCounters>* counters) {
   const LayoutViews views = a.host_views();
-  Box3f root;  // the root's box, or empty for an empty tree
-  if constexpr (M == ClosestMethod::Stack) {
-    if (const Bvh32View v = view<Layout::Bvh32>(views); v.node_count) root = v.nodes[0].box;
-  } else {
-    if (const RayCodeView v = view<Layout::RaycodeGeo>(views); v.node_count) root = v.nodes[0].box;
-  }
-  const std::vector<uint32_t> order = query_order(root, points, threads);
+  const std::vector<uint32_t> order = query_order(root_box<M>(views), points, threads);
   auto index = [&](size_t k) { return order.empty() ? k : size_t(order[k]); };
   if (counters) {
     counters->assign(points.size(), RayCounters{});
@@ -131,7 +148,8 @@ ClosestMethod parse_closest_method(std::string_view id) {
 
 ClosestMethod choose_closest_method(const Accel& accel) {
   // closest-stack is the faster on the CPU (docs/queries.md, bench/results/closest-20261218).
-  for (ClosestMethod m : {ClosestMethod::Stack, ClosestMethod::Trail})
+  for (ClosestMethod m :
+       {ClosestMethod::Stack, ClosestMethod::Wide8, ClosestMethod::Wide4, ClosestMethod::Trail})
     if (has_layout(accel, m)) return m;
   return ClosestMethod::Stack;
 }
@@ -151,7 +169,10 @@ void check_closest_method(const Accel& accel, ClosestMethod m) {
       "closest-point method '{}' is unavailable: the accel has no {} layout (build it with a "
       "method that traverses {} among its methods, e.g. {})",
       closest_method_id(m), layout, layout,
-      m == ClosestMethod::Stack ? "stack-dist" : "dist-trail"));
+      m == ClosestMethod::Stack   ? "stack-dist"
+      : m == ClosestMethod::Trail ? "dist-trail"
+      : m == ClosestMethod::Wide4 ? "wide4-stack"
+                                  : "wide8-stack"));
 }
 
 void closest_points(const Accel& accel, std::span<const Vec3f> points, std::span<ClosestPoint> out,
@@ -159,10 +180,14 @@ void closest_points(const Accel& accel, std::span<const Vec3f> points, std::span
   if (out.size() != points.size()) throw Error("closest_points: out and points differ in length");
   check_closest_method(accel, options.method);
   check_thread_count(options.threads);
-  if (options.method == ClosestMethod::Stack)
-    closest_method<ClosestMethod::Stack>(accel, points, out, options.threads, counters);
-  else
-    closest_method<ClosestMethod::Trail>(accel, points, out, options.threads, counters);
+  switch (options.method) {
+#define RAYCODE_CLOSEST_CASE(name, ...)                                                 \
+  case ClosestMethod::name:                                                             \
+    closest_method<ClosestMethod::name>(accel, points, out, options.threads, counters); \
+    break;
+    RAYCODE_CLOSEST_METHODS(RAYCODE_CLOSEST_CASE)
+#undef RAYCODE_CLOSEST_CASE
+  }
 }
 
 }  // namespace raycode

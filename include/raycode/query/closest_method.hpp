@@ -8,6 +8,7 @@
 #include "raycode/layout/layout_id.hpp"
 #include "raycode/traverse/closest_stack.hpp"
 #include "raycode/traverse/closest_trail.hpp"
+#include "raycode/traverse/closest_wide.hpp"
 
 namespace raycode {
 
@@ -17,7 +18,11 @@ namespace raycode {
   /* nearer child first, farther pushed with its distance */       \
   X(Stack, "closest-stack", Bvh32, kClosestStackStateBytes)        \
   /* closest-stack's order, pending/stale bits and parent links */ \
-  X(Trail, "closest-trail", RaycodeGeo, kClosestTrailStateBytes)
+  X(Trail, "closest-trail", RaycodeGeo, kClosestTrailStateBytes)   \
+  /* closest-stack over 4-wide nodes */                            \
+  X(Wide4, "closest-wide4", Wide4, kClosestWideStateBytes<4>)      \
+  /* closest-stack over 8-wide nodes */                            \
+  X(Wide8, "closest-wide8", Wide8, kClosestWideStateBytes<8>)
 
 enum class ClosestMethod : uint32_t {
 #define RAYCODE_CLOSEST_ENUM(name, ...) name,

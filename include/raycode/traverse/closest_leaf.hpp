@@ -7,6 +7,7 @@
 #include "raycode/core/dcheck.hpp"
 #include "raycode/geom/closest_point.hpp"
 #include "raycode/geom/ray.hpp"
+#include "raycode/layout/wide_node.hpp"
 #include "raycode/traverse/tags.hpp"
 
 namespace raycode {
@@ -20,6 +21,18 @@ struct ClosestPoint {
   float d2 = INFINITY;  // squared distance from the query point
   RAYCODE_HD constexpr bool is_hit() const { return prim != kInvalidPrim; }
 };
+
+// Keeps prim's nearest point to q in *best when it is nearer (ties: the smaller prim), shrinking
+// best_d2; returns whether it did.
+RAYCODE_HD RAYCODE_FORCEINLINE bool take_closer(const Triangle& tri, uint32_t prim, Vec3f q,
+                                                float& best_d2, ClosestPoint* best) {
+  const TrianglePoint tp = closest_point_on_triangle(q, tri);
+  const float d2 = distance_sq(tp.point, q);
+  if (d2 > best_d2 || (d2 == best_d2 && prim >= best->prim)) return false;
+  *best = {tp.point, prim, tp.u, tp.v, d2};
+  best_d2 = d2;
+  return true;
+}
 
 template <class CountKind>
 struct ClosestPointLeaf {
@@ -37,14 +50,30 @@ struct ClosestPointLeaf {
     bool found = false;
     for (uint32_t i = first; i < first + count; ++i) {
       ctr->tri_test();
-      const TrianglePoint tp = closest_point_on_triangle(query, tris[i]);
-      const float d2 = distance_sq(tp.point, query);
-      const uint32_t prim = prims ? prims[i] : i;
-      if (d2 > best_d2 || (d2 == best_d2 && prim >= best->prim)) continue;
-      *best = {tp.point, prim, tp.u, tp.v, d2};
-      best_d2 = d2;
-      found = true;
+      found |= take_closer(tris[i], prims ? prims[i] : i, query, best_d2, best);
     }
+    return found;
+  }
+};
+
+// Over the wide layouts' leaf blocks (layout/wide_node.hpp): every used lane, including those of
+// other leaves sharing the block (real triangles: testing them never makes an answer wrong).
+template <class CountKind>
+struct WideClosestPointLeaf {
+  const WideTriangles4* blocks;
+  uint32_t block_count;
+  Vec3f query;
+  ClosestPoint* best;
+  Counters<CountKind>* ctr;
+
+  RAYCODE_HD bool operator()(uint32_t first, uint32_t count, float& best_d2) const {
+    RAYCODE_DCHECK(uint64_t(first) + count <= block_count);
+    bool found = false;
+    for (uint32_t b = first; b < first + count; ++b)
+      for (uint32_t lane = 0; lane < 4 && blocks[b].prim[lane] != kWideNoPrim; ++lane) {
+        ctr->tri_test();
+        found |= take_closer(blocks[b].triangle(lane), blocks[b].prim[lane], query, best_d2, best);
+      }
     return found;
   }
 };
