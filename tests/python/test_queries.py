@@ -78,7 +78,7 @@ def test_closest_points_match_brute_force(rc, small):
     pts = query_points(scene)
     want = brute_closest(tris, pts)
     results = {}
-    for method in ("auto", "closest-stack", "closest-trail"):
+    for method in ("auto", "closest-stack", "closest-trail", "closest-wide4", "closest-wide8"):
         op = np.empty((len(pts), 3), np.float32)
         prim = np.empty(len(pts), np.uint32)
         uv = np.empty((len(pts), 2), np.float32)
@@ -91,6 +91,27 @@ def test_closest_points_match_brute_force(rc, small):
         np.testing.assert_allclose(rebuilt, op, atol=1e-4)
         results[method] = prim
     assert np.array_equal(results["closest-stack"], results["closest-trail"])
+
+
+def test_queries_on_a_wide_only_accel(rc, small):
+    """An accel built for wide8-stack alone (auto's layout) answers every query."""
+    scene, _, tris = small
+    accel = rc.build(scene, "sah", methods=["wide8-stack"])
+    pts = query_points(scene, 50)
+    op = np.empty((50, 3), np.float32)
+    rc._raycode.closest_points_into(accel._core, pts, op, np.empty(50, np.uint32),
+                                    np.empty((50, 2), np.float32), "auto", 1)
+    np.testing.assert_allclose(np.linalg.norm(op.astype(np.float64) - pts, axis=1),
+                               brute_closest(tris, pts), rtol=1e-4, atol=1e-5)
+    with pytest.raises(RuntimeError, match="closest-stack"):
+        rc._raycode.closest_points_into(accel._core, pts, op, np.empty(50, np.uint32),
+                                        np.empty((50, 2), np.float32), "closest-stack", 1)
+    rays = np.zeros((4, 8), np.float32)
+    rays[:, 6], rays[:, 7] = 1.0, np.inf
+    rays[:, 0:3] = scene.bounds[0] - 1
+    counts = np.empty(4, np.uint32)
+    rc._raycode.count_hits_into(accel._core, rays, counts, 1)
+    assert np.array_equal(rc._raycode.list_hits(accel._core, rays, 1)[0], counts)
 
 
 def test_closest_points_bad_input(rc, small):
