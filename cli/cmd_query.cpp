@@ -55,15 +55,20 @@ std::vector<Vec3f> random_points(const Box3f& b, uint64_t n, uint64_t seed) {
   return pts;
 }
 
-std::vector<ClosestMethod> closest_methods(const std::string& list) {
-  std::vector<ClosestMethod> out;
+// The ids of --method ("all": every closest-point method), each checked before any work;
+// "auto" is resolved once the accel is built.
+std::vector<std::string> closest_method_ids(const std::string& list) {
+  std::vector<std::string> ids;
   if (list == "all") {
-    for (uint32_t i = 0; i < kClosestMethodCount; ++i) out.push_back(ClosestMethod(i));
-    return out;
+    for (uint32_t i = 0; i < kClosestMethodCount; ++i)
+      ids.emplace_back(closest_method_id(ClosestMethod(i)));
+    return ids;
   }
-  for (const std::string& id : split_commas(list))
-    out.push_back(id == kAutoMethodId ? ClosestMethod(~0u) : parse_closest_method(id));
-  return out;
+  for (const std::string& id : split_commas(list)) {
+    if (id != kAutoMethodId) (void)parse_closest_method(id);
+    ids.push_back(id);
+  }
+  return ids;
 }
 
 double seconds_of(const std::function<void()>& f) {
@@ -73,7 +78,7 @@ double seconds_of(const std::function<void()>& f) {
 }
 
 int run_closest(const QueryArgs& a) {
-  std::vector<ClosestMethod> methods = closest_methods(a.method);
+  const std::vector<std::string> ids = closest_method_ids(a.method);
   const Builder builder = parse_builder(a.builder);
   const uint32_t threads_opt = parse_thread_count(a.threads, "--threads");
   if (a.points.empty() == (a.random == 0)) throw Error("query closest: give --points or --random");
@@ -93,8 +98,8 @@ int run_closest(const QueryArgs& a) {
   const Accel accel = build_accel_cli(
       scene, builder,
       {Method::StackDist, Method::DistTrail, Method::Wide4Stack, Method::Wide8Stack});
-  for (ClosestMethod& m : methods)
-    if (uint32_t(m) == ~0u) m = choose_closest_method(accel);
+  std::vector<ClosestMethod> methods;
+  for (const std::string& id : ids) methods.push_back(parse_closest_method_or_auto(accel, id));
   const uint32_t threads = resolve_threads(threads_opt);
   std::vector<std::vector<ClosestPoint>> out(methods.size(), std::vector<ClosestPoint>(pts.size()));
   std::vector<double> best(methods.size(), INFINITY);
