@@ -1,5 +1,6 @@
 // The point and all-hits queries (raycode/query.hpp, docs/queries.md) against brute force, on
-// the adversarial scenes, SAH and SBVH: closest points (both methods, the same answer), hit lists
+// the adversarial scenes, every builder: closest points (every method; stack and trail the same
+// answer), hit lists
 // and hit counts over every all-hits method; the geometry of the closest point itself; bad input.
 #include <gtest/gtest.h>
 
@@ -73,7 +74,7 @@ struct Case {
 std::vector<Case> cases() {
   std::vector<Case> out;
   for (test::NamedScene& s : test::adversarial_scenes())
-    for (Builder b : {Builder::Sah, Builder::Sbvh}) {
+    for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
       Accel a = build_accel(s.scene, b);
       out.push_back({s, b, std::move(a)});
     }
