@@ -1,7 +1,7 @@
 // The point and all-hits queries (raycode/query.hpp, docs/queries.md) against brute force, on
 // the adversarial scenes, every builder: closest points (every method; stack and trail the same
-// answer), hit lists
-// and hit counts over every all-hits method; the geometry of the closest point itself; bad input.
+// answer), hit lists and hit counts over every all-hits method; the geometry of the closest
+// point itself; bad input.
 #include <gtest/gtest.h>
 
 #include <algorithm>
