@@ -212,6 +212,27 @@ TEST(Query, HitListsAndCountsAgreeWithBruteForEveryMethod) {
   }
 }
 
+// The table of docs/queries.md: ids, layouts and the state bytes the headers derive.
+TEST(Query, ClosestMethodTableAsDocumented) {
+  struct Row {
+    ClosestMethod m;
+    const char* id;
+    Layout layout;
+    uint32_t bytes;
+  };
+  const Row rows[] = {{ClosestMethod::Stack, "closest-stack", Layout::Bvh32, 516},
+                      {ClosestMethod::Trail, "closest-trail", Layout::RaycodeGeo, 20},
+                      {ClosestMethod::Wide4, "closest-wide4", Layout::Wide4, 1540},
+                      {ClosestMethod::Wide8, "closest-wide8", Layout::Wide8, 3588}};
+  ASSERT_EQ(std::size(rows), kClosestMethodCount);
+  for (const Row& r : rows) {
+    EXPECT_EQ(std::string(closest_method_id(r.m)), r.id);
+    EXPECT_EQ(parse_closest_method(r.id), r.m);
+    EXPECT_EQ(closest_layout(r.m), r.layout) << r.id;
+    EXPECT_EQ(closest_state_bytes(r.m), r.bytes) << r.id;
+  }
+}
+
 TEST(Query, BadPointsAreNamedAndMissed) {
   const std::vector<Vec3f> pts{{0, 0, 0}, {NAN, 0, 0}, {0, INFINITY, 0}, {0, 0, 1e30f}};
   try {
