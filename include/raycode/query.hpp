@@ -9,8 +9,8 @@
 
 #include "raycode/accel.hpp"
 #include "raycode/geom/ray.hpp"
-#include "raycode/query/closest_method.hpp"
 #include "raycode/traverse/closest_leaf.hpp"
+#include "raycode/traverse/closest_method.hpp"
 #include "raycode/traverse/tags.hpp"
 
 namespace raycode {
