@@ -214,8 +214,10 @@ static std::filesystem::path scene_cache_dir() {
 Scene load_scene_cli(const std::string& spec) {
   Progress p(fmt::format("loading {}", spec));
   return out_of_memory_is_error(fmt::format("loading {}", spec), [&] {
-    return load_scene(spec,
-                      spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir());
+    Scene s =
+        load_scene(spec, spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir());
+    drop_indexed_mesh(s);  // the commands trace the triangles alone: 24 bytes a face saved
+    return s;
   });
 }
 

@@ -67,7 +67,9 @@ TEST(LayoutTable, OnlyTheLayoutsAskedForAndTheirFromAreMade) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()),
-              "method 'wide8-stack' is unavailable: the accel has no wide8 layout");
+              "method 'wide8-stack' is unavailable: the accel was built without it; build with "
+              "'wide8-stack' among the methods (BuildOptions::methods, "
+              "raycode.build(..., methods=[...])) or add it (add_layouts)");
   }
 }
 

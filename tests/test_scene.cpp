@@ -465,9 +465,9 @@ TEST(SceneCache, EmptyEntriesAndUnwritableCachesFallBackToTheFile) {
   std::vector<fs::path> entries;
   for (const auto& e : fs::directory_iterator(cache)) entries.push_back(e.path());
   ASSERT_EQ(entries.size(), 1u);
-  // A valid 64-byte entry with no triangles: a file scene never has none, so it is rebuilt.
+  // A valid 80-byte entry with no triangles: a file scene never has none, so it is rebuilt.
   write_scene_binary(Scene{}, entries[0]);
-  ASSERT_EQ(fs::file_size(entries[0]), 64u);
+  ASSERT_EQ(fs::file_size(entries[0]), 80u);
   EXPECT_EQ(load_scene(obj, cache).triangles.size(), 2u);
   EXPECT_EQ(read_scene_binary(entries[0]).triangles.size(), 2u);
   // A cache folder that cannot be made: the parsed scene, and a warning.

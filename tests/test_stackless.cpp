@@ -275,7 +275,8 @@ TEST(StacklessLayouts, OnlyTheLayoutsOfTheMethodsAskedForAreBuilt) {
       trace(geo, rays, b, {.method = m});
       ADD_FAILURE() << method_id(m) << " traced without its layout";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("is unavailable: the accel has no"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("is unavailable: the accel was built without it"),
+                std::string::npos)
           << e.what();
     }
   }

@@ -3,6 +3,7 @@
 // of the methods asked for). Host only.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -26,8 +27,9 @@ struct BuildOptions {
   // The methods the accel must serve: build_accel makes the layouts they traverse (layout_of)
   // and no other, and keeps the load-order triangles only for brute. Every method by default.
   // oracle_counts and the secondary kinds of generate_rays trace the standard layout: include
-  // stack-dist for them. The accel is complete when build_accel returns (nothing is built
-  // later), so it can be traced from many threads at once.
+  // stack-dist for them. Nothing is built later unless add_layouts is called, so the accel can
+  // be traced from many threads at once. (Python's raycode.build makes auto's layout alone and
+  // the others on first use: python/src/accel.cpp.)
   std::vector<Method> methods = all_methods();
 };
 
@@ -113,6 +115,27 @@ struct Accel::FlatView {
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options = {});
 
+// Makes the layouts of `methods` that the accel lacks (and brute's load-order triangles), as
+// build_accel would have, from its tree and `scene`, the scene it was built from (its triangles
+// again where the accel freed them). Layouts it holds, or left out past their limits, stay as
+// they are. Not while the accel is traced: the caller excludes tracing meanwhile. Error for an
+// unknown method or a scene of another triangle count.
+void add_layouts(Accel& accel, const Scene& scene, const std::vector<Method>& methods);
+// Whether the accel holds what method m traces (its layout, or brute's triangles), or left its
+// layout out past its limits (so add_layouts would make nothing); true for an empty tree.
+bool has_layout(const Accel& accel, Method m);
+
+// The accel as bytes (a pickled raycode.Accel): its tree, statistics and every layout it holds,
+// each by its id in the layout table, node arrays as stored; not the triangles, which are those
+// of `scene`, the one it was built from (accel_from_bytes takes it again and checks it is the
+// one: count and checksum).
+// Format: src/accel/accel_bytes.cpp. accel_from_bytes rebuilds nothing: it checks the tree
+// (validate) and each layout (its LayoutBuild validate), and throws Error for bytes of another
+// format or version, truncated or corrupted ones, a layout id this build lacks and a scene that
+// is not the accel's.
+std::string accel_to_bytes(const Accel& accel, const Scene& scene);
+Accel accel_from_bytes(std::string_view bytes, const Scene& scene);
+
 // node_bytes(Layout): raycode/layout/layouts.hpp (sizeof the layout's node type).
 
 // What trace() and gpu_trace() check before anything else, so that both devices fail alike
@@ -120,7 +143,9 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
 // on the GPU only (--device gpu)", before any other check but the unknown value):
 // throws Error for a value outside the method table (throw_unknown_method) and for a method
 // whose layout the accel lacks while its tree is not empty ("method 'skip-fixed' is
-// unavailable: the accel has no skip-fixed layout", e.g. one not among BuildOptions::methods),
+// unavailable: the accel was built without it; build with 'skip-fixed' among the methods
+// (BuildOptions::methods, raycode.build(..., methods=[...])) or add it (add_layouts)", e.g. one
+// not among BuildOptions::methods),
 // for brute on an accel without its load-order triangles, and for every method but brute on a tree
 // of more than kMaxDepth (64) levels by stats.depth.
 // raycode-sib on an accel whose tree is past that layout's limits names the limit

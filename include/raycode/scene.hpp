@@ -1,9 +1,11 @@
 #pragma once
 // Scenes: one triangle array in load order, from a file (checked, then read by assimp; gzip allowed) or a
 // built-in procedural generator ("proc:NAME[:SIZE]"). Host only.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "raycode/core/box.hpp"
@@ -11,11 +13,30 @@
 
 namespace raycode {
 
+using Face = std::array<uint32_t, 3>;  // three indices into Scene::vertices
+
 struct Scene {
   std::string name;                 // the spec it was loaded from
   std::vector<Triangle> triangles;  // prim id = index here
+  // The indexed mesh the triangles were loaded or given as, when there is one: triangle i is
+  // exactly {vertices[faces[i][0]], vertices[faces[i][1]], vertices[faces[i][2]]}. A file's
+  // vertices are its corners joined where bit-identical (index_scene: node transforms applied,
+  // unused vertices gone), those given (Python's from_arrays) are kept as they are. Empty for a
+  // soup (the procedural scenes: index_scene welds one) and where drop_indexed_mesh freed it.
+  std::vector<Vec3f> vertices;
+  std::vector<Face> faces;
   Box3f bounds() const;
+  // Whether vertices and faces hold the scene (an empty scene is indexed: no faces).
+  bool indexed() const {
+    return faces.size() == triangles.size() && (!faces.empty() || vertices.empty());
+  }
 };
+
+// Gives a scene without an indexed mesh one: bit-identical corners become one vertex (first
+// seen first), so vertices[faces] is the triangles exactly. Indexed scenes are left as they are.
+void index_scene(Scene& scene);
+// Frees the indexed mesh (the CLI traces the triangles alone).
+void drop_indexed_mesh(Scene& scene);
 
 // The default scene of every command.
 inline constexpr const char* kDefaultScene = "proc:atrium";
@@ -59,5 +80,10 @@ struct SceneSource {
 // source; read_scene_binary stores the identity in *source when source is not null.
 void write_scene_binary(const Scene& scene, const std::filesystem::path& path, const SceneSource& source = {});
 Scene read_scene_binary(const std::filesystem::path& path, SceneSource* source = nullptr);
+// The same format in memory (pickling; the name is kept too): the indexed mesh when the scene
+// has one, else the triangles. scene_from_bytes throws Error for bytes of another format or
+// version, truncated or corrupted ones.
+std::string scene_to_bytes(const Scene& scene, const SceneSource& source = {});
+Scene scene_from_bytes(std::string_view bytes, SceneSource* source = nullptr);
 
 }  // namespace raycode

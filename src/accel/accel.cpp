@@ -34,7 +34,84 @@ void release(std::vector<T>& v) {
   std::vector<T>().swap(v);
 }
 
+// Makes the layouts of `methods` that a lacks (and brute's load-order triangles) from its tree
+// and the scene's triangles: build_accel on a fresh accel, add_layouts on one traced before.
+// A fresh accel keeps ref_tris when a method reads them; one traced before keeps those it has.
+void make_layouts(Accel& a, const Scene& scene, const std::vector<Method>& methods, bool fresh) {
+  if (needs(methods, Layout::None) && a.triangles.size() != a.triangle_count)
+    a.triangles = scene.triangles;
+  // Each layout asked for (and the one it is made from) is made and checked before the next, in
+  // table order, so that a limit or a failed allocation stops the build before the memory of
+  // the later ones is spent. A layout the accel holds, or left out for its limits, is not made
+  // again; a From layout is made again for a new layout made from it, since finish() dropped
+  // what that needs (the build is deterministic: the same blocks), into `made` and not kept.
+  bool needed[kLayoutCount] = {};
+  for (Method m : methods) {
+    const Layout l = layout_of(m);
+    const LayoutStore& s = a.layouts[l];
+    if (l != Layout::None && !s.stored.has_value() && s.unavailable.empty())
+      needed[uint32_t(l)] = true;
+  }
+  bool any = false;
+  for (uint32_t l = kLayoutCount; l-- > 1;) {
+    if (needed[l]) needed[uint32_t(layout_from(Layout(l)))] = true;
+    any = any || needed[l];
+  }
+  if (!any && !fresh) return;
+  const bool keep_ref_tris = reads_ref_tris(methods) || !a.ref_tris.empty();
+  // An accel that traced only wide methods freed its per-reference triangles: they are made
+  // again from the scene (ref_prims are the tree's refs).
+  std::vector<Triangle> ref_tris;
+  if (a.ref_tris.size() == a.tree.refs.size()) {
+    ref_tris = std::move(a.ref_tris);
+  } else {
+    ref_tris.reserve(a.tree.refs.size());
+    for (uint32_t r : a.tree.refs) {
+      if (r >= scene.triangles.size())
+        throw Error("add_layouts: the scene is not the one the accel was built from");
+      ref_tris.push_back(scene.triangles[r]);
+    }
+  }
+  a.ref_prims = a.tree.refs;
+  const uint32_t refs = static_cast<uint32_t>(ref_tris.size());
+  const LayoutInput input{a.tree, ref_tris, a.ref_prims, refs};
+  LayoutStores made;
+  // The wide leaf blocks are the last layout made from ref_tris (the table puts every layout
+  // that reads them earlier; the wide node layouts read only the tree and the blocks), so when
+  // no method traces ref_tris they go as soon as the blocks exist: the collapse, the peak of a
+  // wide-only build, runs without them, and the accel keeps one copy of the triangles.
+  for_each_layout([&](auto tag) {
+    constexpr Layout L = decltype(tag)::value;
+    if (needed[uint32_t(L)]) build_layout<L>(made, input);
+    if (L == Layout::WideBlocks && !keep_ref_tris) {
+      release(ref_tris);
+      release(a.ref_prims);
+    }
+  });
+  for_each_layout([&](auto tag) { finish_layout<decltype(tag)::value>(made); });
+  for (uint32_t l = 1; l < kLayoutCount; ++l)
+    if (needed[l] && !a.layouts.of[l].stored.has_value() && a.layouts.of[l].unavailable.empty())
+      a.layouts.of[l] = std::move(made.of[l]);
+  if (keep_ref_tris) a.ref_tris = std::move(ref_tris);
+}
+
 }  // namespace
+
+void add_layouts(Accel& accel, const Scene& scene, const std::vector<Method>& methods) {
+  for (Method m : methods)
+    if (!is_known(m)) throw_unknown_method(m);
+  if (scene.triangles.size() != accel.triangle_count)
+    throw Error(fmt::format("add_layouts: the scene has {} triangles, the accel was built from {}",
+                            scene.triangles.size(), accel.triangle_count));
+  make_layouts(accel, scene, methods, false);
+}
+
+bool has_layout(const Accel& accel, Method m) {
+  const Layout l = layout_of(m);
+  if (l == Layout::None) return accel.triangles.size() == accel.triangle_count;
+  return accel.tree.empty() || accel.layouts[l].stored.has_value() ||
+         !accel.layouts[l].unavailable.empty();
+}
 
 Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& options) {
   // The builder checks the triangles (build/top_down.hpp), so a scene made in code gets the
@@ -58,33 +135,7 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   a.stats.build_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   a.stats.peak_bytes = a.tree.peak_bytes;
 
-  if (needs(methods, Layout::None)) a.triangles = scene.triangles;
-  a.ref_tris.reserve(a.tree.refs.size());
-  a.ref_prims = a.tree.refs;
-  for (uint32_t r : a.tree.refs) a.ref_tris.push_back(scene.triangles[r]);
-  const uint32_t refs = static_cast<uint32_t>(a.ref_tris.size());
-  // Each layout asked for (and the one it is made from) is made and checked before the next, in
-  // table order, so that a limit or a failed allocation stops the build before the memory of
-  // the later ones is spent.
-  bool needed[kLayoutCount] = {};
-  for (Method m : methods) needed[uint32_t(layout_of(m))] = true;
-  for (uint32_t l = kLayoutCount; l-- > 1;)
-    if (needed[l]) needed[uint32_t(layout_from(Layout(l)))] = true;
-  const LayoutInput input{a.tree, a.ref_tris, a.ref_prims, refs};
-  // The wide leaf blocks are the last layout made from ref_tris (the table puts every layout
-  // that reads them earlier; the wide node layouts read only the tree and the blocks), so when
-  // no method traces ref_tris they go as soon as the blocks exist: the collapse, the peak of a
-  // wide-only build, runs without them, and the accel keeps one copy of the triangles.
-  const bool keep_ref_tris = reads_ref_tris(methods);
-  for_each_layout([&](auto tag) {
-    constexpr Layout L = decltype(tag)::value;
-    if (needed[uint32_t(L)]) build_layout<L>(a.layouts, input);
-    if (L == Layout::WideBlocks && !keep_ref_tris) {
-      release(a.ref_tris);
-      release(a.ref_prims);
-    }
-  });
-  for_each_layout([&](auto tag) { finish_layout<decltype(tag)::value>(a.layouts); });
+  make_layouts(a, scene, methods, true);
   return a;
 }
 
@@ -115,14 +166,18 @@ void check_method(const Accel& accel, Method m, Device device) {
   const Layout l = layout_of(m);
   if (l != Layout::None && !accel.tree.empty() && stored_count(accel.layouts, l) == 0) {
     const std::string& why = accel.layouts[l].unavailable;
-    throw Error(why.empty() ? fmt::format("method '{}' is unavailable: the accel has no {} layout",
-                                          method_id(m), layout_id(l))
-                            : fmt::format("method '{}' is unavailable: {}", method_id(m), why));
+    throw Error(why.empty()
+                    ? fmt::format("method '{0}' is unavailable: the accel was built without it; "
+                                  "build with '{0}' among the methods (BuildOptions::methods, "
+                                  "raycode.build(..., methods=[...])) or add it (add_layouts)",
+                                  method_id(m))
+                    : fmt::format("method '{}' is unavailable: {}", method_id(m), why));
   }
   if (m == Method::Brute && accel.triangles.size() != accel.triangle_count)
     throw Error(
         fmt::format("method 'brute' is unavailable: the accel has {} of its {} triangles "
-                    "in load order (brute was not among the methods it was built for)",
+                    "in load order (brute was not among the methods it was built for; build "
+                    "with 'brute' among them or add it: add_layouts)",
                     accel.triangles.size(), accel.triangle_count));
   // Every traversal keeps per-level state of kMaxDepth entries: the stacks hold kMaxDepth
   // entries, the trail methods one bit per level in 64-bit registers. build_accel's validate()

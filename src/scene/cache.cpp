@@ -1,6 +1,7 @@
-// raycode's binary triangle file, used as the load cache of file scenes.
+// raycode's binary scene format: the load cache of file scenes and the bytes of a pickled
+// Scene.
 //
-// Layout (little endian, 64-byte header, then the payload):
+// Layout (little endian, 80-byte header, then the payload):
 //   0  char[8]  magic "RCSCENE1"
 //   8  uint32   version (kVersion)
 //  12  uint32   bytes per triangle (36: nine floats v0 v1 v2)
@@ -10,15 +11,24 @@
 //  40  int64    source: mtime (ns)       } all zero for a scene of no file; load_scene uses an
 //  48  uint64   source: content hash     } entry only when all four match the file as it is
 //  56  uint64   source: path hash        } now, so a swapped or stale entry is rebuilt
-//  64  n × 36 bytes of float triangles, exactly as raycode::Triangle in memory
-// Reading checks magic, version, the file size against n and the checksum, so a truncated
-// or corrupted file is an Error, never a wrong scene. Writing goes to a temporary file in the
-// same folder and is renamed into place, so readers never see a half-written file.
+//  64  uint64   vertex count V (0 unless indexed)
+//  72  uint32   flags: 1 = indexed (Scene::indexed())
+//  76  uint32   name bytes
+//  80  indexed: V × 12 bytes of vertices (three floats), then n × 12 of faces (three uint32);
+//      else n × 36 bytes of triangles, exactly as raycode::Triangle in memory;
+//      then the name.
+// An indexed scene's triangles are vertices[faces], made on reading: the mesh is stored once.
+// Reading checks magic, version, the size against the counts, the checksum and every face
+// index, so truncated or corrupted bytes are an Error, never a wrong scene. Writing a file goes
+// to a temporary file in the same folder and is renamed into place, so readers never see a
+// half-written file.
+#include <fmt/format.h>
+
 #include <bit>
 #include <cstdio>
 #include <cstring>
-#include <fmt/format.h>
 #include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "raycode/core/error.hpp"
@@ -32,7 +42,8 @@ namespace fs = std::filesystem;
 static_assert(std::endian::native == std::endian::little, "the cache format is little endian");
 
 constexpr char kMagic[8] = {'R', 'C', 'S', 'C', 'E', 'N', 'E', '1'};
-constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersion = 3;
+constexpr uint32_t kIndexed = 1;
 
 struct Header {
   char magic[8];
@@ -41,8 +52,17 @@ struct Header {
   uint64_t count;
   uint64_t checksum;
   SceneSource source;
+  uint64_t vertex_count;
+  uint32_t flags;
+  uint32_t name_bytes;
 };
-static_assert(sizeof(SceneSource) == 32 && sizeof(Header) == 64);
+static_assert(sizeof(SceneSource) == 32 && sizeof(Header) == 80);
+static_assert(sizeof(Vec3f) == 12 && sizeof(Face) == 12 && sizeof(Triangle) == 36);
+
+template <class T>
+std::string_view bytes_of(const std::vector<T>& v) {
+  return {reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)};
+}
 
 }  // namespace
 
@@ -107,47 +127,100 @@ fs::path cache_file_for(const fs::path& source, const fs::path& cache_dir) {
 
 }  // namespace detail
 
-void write_scene_binary(const Scene& scene, const fs::path& path, const SceneSource& source) {
+std::string scene_to_bytes(const Scene& scene, const SceneSource& source) {
   Header h{};
-  h.source = source;
   std::memcpy(h.magic, kMagic, 8);
   h.version = kVersion;
   h.triangle_bytes = sizeof(Triangle);
   h.count = scene.triangles.size();
-  const size_t payload = scene.triangles.size() * sizeof(Triangle);
-  h.checksum = detail::fnv1a64(scene.triangles.data(), payload);
+  h.source = source;
+  const bool indexed = scene.indexed();
+  h.flags = indexed ? kIndexed : 0;
+  h.vertex_count = indexed ? scene.vertices.size() : 0;
+  if (scene.name.size() > UINT32_MAX) throw Error("scene name too long to store");
+  h.name_bytes = uint32_t(scene.name.size());
+  std::string out(reinterpret_cast<const char*>(&h), sizeof h);
+  if (indexed) {
+    out += bytes_of(scene.vertices);
+    out += bytes_of(scene.faces);
+  } else {
+    out += bytes_of(scene.triangles);
+  }
+  out += scene.name;
+  const uint64_t checksum = detail::fnv1a64(out.data() + sizeof h, out.size() - sizeof h);
+  std::memcpy(out.data() + offsetof(Header, checksum), &checksum, sizeof checksum);
+  return out;
+}
 
-  write_file_atomic(path, {std::string_view(reinterpret_cast<const char*>(&h), sizeof h),
-                           std::string_view(reinterpret_cast<const char*>(scene.triangles.data()), payload)});
+Scene scene_from_bytes(std::string_view bytes, SceneSource* source) {
+  Header h{};
+  if (bytes.size() < sizeof h) throw Error("truncated scene data (no complete header)");
+  std::memcpy(&h, bytes.data(), sizeof h);
+  if (std::memcmp(h.magic, kMagic, 8) != 0) throw Error("not raycode scene data (bad magic)");
+  if (h.version != kVersion || h.triangle_bytes != sizeof(Triangle))
+    throw Error(fmt::format("unsupported scene data version {} (this raycode reads {})", h.version,
+                            kVersion));
+  const bool indexed = h.flags == kIndexed;
+  if (h.flags & ~kIndexed) throw Error(fmt::format("scene data: unknown flags {:#x}", h.flags));
+  // Each count is bounded by the bytes there are before any product is formed, so no
+  // multiplication overflows.
+  const uint64_t payload = bytes.size() - sizeof h;
+  const uint64_t per_face = indexed ? sizeof(Face) : sizeof(Triangle);
+  if (h.vertex_count > payload / sizeof(Vec3f) || h.count > payload / per_face ||
+      (!indexed && h.vertex_count != 0) ||
+      payload != h.vertex_count * sizeof(Vec3f) + h.count * per_face + h.name_bytes)
+    throw Error(fmt::format(
+        "truncated or oversized scene data ({} triangles, {} vertices and a {}-byte name need "
+        "{} bytes, found {})",
+        h.count, h.vertex_count, h.name_bytes,
+        h.vertex_count * sizeof(Vec3f) + h.count * per_face + h.name_bytes, payload));
+  const char* p = bytes.data() + sizeof h;
+  if (detail::fnv1a64(p, size_t(payload)) != h.checksum)
+    throw Error("corrupted scene data (checksum mismatch)");
+  Scene s;
+  const size_t n = size_t(h.count);
+  if (indexed) {
+    s.vertices.resize(size_t(h.vertex_count));
+    std::memcpy(s.vertices.data(), p, s.vertices.size() * sizeof(Vec3f));
+    p += s.vertices.size() * sizeof(Vec3f);
+    s.faces.resize(n);
+    std::memcpy(s.faces.data(), p, n * sizeof(Face));
+    p += n * sizeof(Face);
+    s.triangles.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const Face& f = s.faces[i];
+      if (f[0] >= h.vertex_count || f[1] >= h.vertex_count || f[2] >= h.vertex_count)
+        throw Error(fmt::format("corrupted scene data (face {} indexes past {} vertices)", i,
+                                h.vertex_count));
+      s.triangles[i] = {s.vertices[f[0]], s.vertices[f[1]], s.vertices[f[2]]};
+    }
+  } else {
+    s.triangles.resize(n);
+    std::memcpy(s.triangles.data(), p, n * sizeof(Triangle));
+    p += n * sizeof(Triangle);
+  }
+  s.name.assign(p, h.name_bytes);
+  if (source) *source = h.source;
+  return s;
+}
+
+void write_scene_binary(const Scene& scene, const fs::path& path, const SceneSource& source) {
+  write_file_atomic(path, {std::string_view(scene_to_bytes(scene, source))});
 }
 
 Scene read_scene_binary(const fs::path& path, SceneSource* source) {
   const std::string name = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open: {}", name, std::strerror(errno)));
-  in.seekg(0, std::ios::end);
-  const uint64_t file_bytes = uint64_t(in.tellg());
-  in.seekg(0);
-  Header h{};
-  if (file_bytes < sizeof h) throw Error(fmt::format("{}: truncated scene file (no complete header)", name));
-  in.read(reinterpret_cast<char*>(&h), sizeof h);
-  if (!in) throw Error(fmt::format("{}: cannot read the header", name));
-  if (std::memcmp(h.magic, kMagic, 8) != 0) throw Error(fmt::format("{}: not a raycode scene file (bad magic)", name));
-  if (h.version != kVersion || h.triangle_bytes != sizeof(Triangle))
-    throw Error(fmt::format("{}: unsupported scene file version {}", name, h.version));
-  const uint64_t payload = file_bytes - sizeof h;
-  if (h.count > payload / sizeof(Triangle) || payload != h.count * sizeof(Triangle))
-    throw Error(fmt::format("{}: truncated or oversized scene file ({} triangles need {} bytes, found {})", name,
-                            h.count, h.count * sizeof(Triangle), payload));
-  Scene s;
-  s.name = name;
-  s.triangles.resize(size_t(h.count));
-  in.read(reinterpret_cast<char*>(s.triangles.data()), std::streamsize(payload));
-  if (!in) throw Error(fmt::format("{}: read failed", name));
-  if (detail::fnv1a64(s.triangles.data(), size_t(payload)) != h.checksum)
-    throw Error(fmt::format("{}: corrupted scene file (checksum mismatch)", name));
-  if (source) *source = h.source;
-  return s;
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw Error(fmt::format("{}: read failed", name));
+  try {
+    Scene s = scene_from_bytes(bytes, source);
+    s.name = name;
+    return s;
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", name, e.what()));
+  }
 }
 
 }  // namespace raycode

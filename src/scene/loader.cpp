@@ -215,7 +215,7 @@ void check_bytes(const std::string& name, const std::vector<char>& bytes, const 
 
 }  // namespace
 
-std::vector<Triangle> load_file_triangles(const fs::path& path) {
+Scene load_file_mesh(const fs::path& path) {
   const std::string name = path.string();
   const uint64_t size = check_input_file(path);
   if (size == 0) throw Error(fmt::format("{}: empty file", name));
@@ -255,10 +255,15 @@ std::vector<Triangle> load_file_triangles(const fs::path& path) {
   validate_raw(scene, name);
   scene = importer.ApplyPostProcessing(kPostProcess);
   if (!scene) throw Error(fmt::format("{}: cannot parse as .{}: {}", name, ext, one_line(importer.GetErrorString())));
-  std::vector<Triangle> tris;
-  if (scene->mRootNode) Walker{scene, name, tris}.node(scene->mRootNode, aiMatrix4x4(), 0);
-  if (tris.empty()) throw Error(fmt::format("no triangles in {}", name));
-  return tris;
+  Scene out;
+  out.name = name;
+  if (scene->mRootNode) Walker{scene, name, out.triangles}.node(scene->mRootNode, aiMatrix4x4(), 0);
+  if (out.triangles.empty()) throw Error(fmt::format("no triangles in {}", name));
+  // The indexed mesh: assimp gives an OBJ's shared vertices once per face corner, a PLY's or a
+  // glTF's once per mesh, so corners are joined where bit-identical (the file's own sharing,
+  // across meshes too); a vertex no face uses is not kept.
+  index_scene(out);
+  return out;
 }
 
 }  // namespace raycode::detail

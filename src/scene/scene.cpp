@@ -4,8 +4,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cstdio>
+#include <cstring>
 #include <system_error>
+#include <unordered_map>
 
 #include "raycode/core/error.hpp"
 #include "scene_detail.hpp"
@@ -24,6 +27,46 @@ void check_scene(const Scene& scene) {
   for (size_t i = 0; i < scene.triangles.size(); ++i)
     if (const char* problem = triangle_problem(scene.triangles[i]))
       throw Error(fmt::format("{}: triangle {} {}", scene.name, i, problem));
+}
+
+namespace {
+
+// A vertex by its bits: welding joins corners that are the same floats exactly (so -0 and +0
+// stay apart and vertices[faces] gives back the triangles bit for bit).
+struct VertexBits {
+  uint32_t x, y, z;
+  bool operator==(const VertexBits&) const = default;
+};
+struct VertexBitsHash {
+  size_t operator()(const VertexBits& v) const { return size_t(detail::fnv1a64(&v, sizeof v)); }
+};
+
+}  // namespace
+
+void index_scene(Scene& scene) {
+  if (scene.indexed()) return;
+  std::unordered_map<VertexBits, uint32_t, VertexBitsHash> index;
+  index.reserve(scene.triangles.size());
+  std::vector<Vec3f> vertices;
+  std::vector<Face> faces(scene.triangles.size());
+  for (size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Vec3f corner[3] = {scene.triangles[i].v0, scene.triangles[i].v1, scene.triangles[i].v2};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3f& c = corner[k];
+      const VertexBits key{std::bit_cast<uint32_t>(c.x), std::bit_cast<uint32_t>(c.y),
+                           std::bit_cast<uint32_t>(c.z)};
+      const auto [it, added] = index.try_emplace(key, uint32_t(vertices.size()));
+      if (added) vertices.push_back(c);
+      faces[i][k] = it->second;
+    }
+  }
+  scene.vertices = std::move(vertices);
+  scene.faces = std::move(faces);
+}
+
+void drop_indexed_mesh(Scene& scene) {
+  std::vector<Vec3f>().swap(scene.vertices);
+  std::vector<Face>().swap(scene.faces);
 }
 
 namespace {
@@ -58,9 +101,9 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
 
   const fs::path path(spec);
   Scene s;
-  s.name = spec;
   if (cache_dir.empty()) {
-    s.triangles = detail::load_file_triangles(path);
+    s = detail::load_file_mesh(path);
+    s.name = spec;
     check_scene(s);
     return s;
   }
@@ -68,7 +111,7 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
   // The key needs the file's size and mtime: a missing file is reported by the loader.
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
-    s.triangles = detail::load_file_triangles(path);  // throws the precise error
+    s = detail::load_file_mesh(path);  // throws the precise error
   }
   const fs::path cached = detail::cache_file_for(path, cache_dir);
   const SceneSource source = detail::source_of(path);
@@ -87,7 +130,8 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
       // A stale, foreign or damaged cache entry is rebuilt below and overwritten.
     }
   }
-  s.triangles = detail::load_file_triangles(path);
+  s = detail::load_file_mesh(path);
+  s.name = spec;
   check_scene(s);
   // A source that changed while it was read is not cached under its old identity.
   std::error_code ec2;

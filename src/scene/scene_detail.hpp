@@ -12,11 +12,12 @@ namespace raycode::detail {
 // s with its line breaks made spaces: assimp's messages may span lines, an error stays one.
 std::string one_line(std::string s);
 
-// Triangles of a file, checked (format_checks.hpp) then read by assimp (gzip-compressed when
-// the name ends in .gz), in load
+// The triangles of a file with its indexed mesh (Scene::vertices, faces: index_scene), checked
+// (format_checks.hpp) then read by assimp (gzip-compressed when the name ends in .gz), in load
 // order: nodes depth first from the root, a node's meshes in order, a mesh's faces in order,
 // node transforms applied. Throws Error naming the file and the problem.
-std::vector<Triangle> load_file_triangles(const std::filesystem::path& path);
+// The name is the path.
+Scene load_file_mesh(const std::filesystem::path& path);
 
 // The identity of a source file (reads it whole for the content hash). Throws Error.
 SceneSource source_of(const std::filesystem::path& source);

@@ -167,7 +167,8 @@ std::vector<uint32_t> oracle_counts(const Accel& accel, std::span<const Ray> ray
   check_thread_count(threads);
   if (accel.nodes<Layout::Bvh32>().empty() && !accel.tree.empty())
     throw Error(
-        "oracle: the accel has no bvh32 layout (build it with stack-dist among its methods)");
+        "oracle: the accel was built without stack-dist, whose nodes the oracle walks (build "
+        "with stack-dist among its methods, or add it: add_layouts)");
   std::vector<uint32_t> out(rays.size(), 0);
   const Bvh32View bvh = accel.view<Layout::Bvh32>();
   parallel_over(rays.size(), threads, [&](size_t b, size_t e) {
