@@ -28,6 +28,18 @@ class Accel:
         self._epo = epo
         self._normals: np.ndarray | None = None
 
+    def __reduce__(self) -> tuple[Any, tuple[Scene, bytes, bool]]:
+        # The scene pickles itself (once, when others refer to it too); the accel's bytes hold
+        # the tree and the layouts but not the triangles.
+        return _accel_from_state, (self.scene, _raycode.accel_to_bytes(self._core,
+                                                                       self.scene._core), self._epo)
+
+    def prepare(self, method: str = "auto") -> str:
+        """Make the layout ``method`` traverses now unless this accel holds it (tracing does so
+        on first use; do it before timing, or before pickling so that workers get it). Returns
+        the method id ``method`` stands for (``"auto"`` resolved)."""
+        return _raycode.prepare_method(self._core, self.scene._core, str(method))
+
     # --- build statistics -------------------------------------------------------------------
     @property
     def builder(self) -> str:
@@ -77,7 +89,8 @@ class Accel:
 
     @property
     def methods(self) -> list[str]:
-        """Ids of the methods this accel can trace."""
+        """Ids of the methods whose layouts this accel holds now (any other method of
+        ``raycode.METHODS`` has its layout made on first use)."""
         return self._core.methods
 
     @property
@@ -137,7 +150,8 @@ class Accel:
 
         Raises ValueError for bad shapes and dtypes, unknown ids and rays that cannot be traced
         (NaN or zero directions, tmin > tmax, ...: the first is named), RuntimeError for limits
-        (threads, a method this accel lacks). The GIL is released while tracing and Ctrl-C stops
+        (threads, a layout past its limits). A method whose layout :func:`build` did not make has
+        it made first (once; :meth:`prepare`). The GIL is released while tracing and Ctrl-C stops
         a long trace (KeyboardInterrupt).
         """
         return self._trace(self._rays(rays, origins, directions, tmin, tmax, "rays", 8),
@@ -158,7 +172,8 @@ class Accel:
         n = rays.shape[0]
         buf = np.empty((n, 4), dtype=np.float32)
         ctr = np.empty((n, len(COUNTER_FIELDS)), dtype=np.uint32) if counting else None
-        _raycode.trace_into(self._core, rays, buf, ctr, str(method), str(mode),
+        method = self.prepare(method)
+        _raycode.trace_into(self._core, rays, buf, ctr, method, str(mode),
                             non_negative(threads, "threads"), non_negative(seed, "seed"),
                             validate)
         hits = buf.view(HIT_DTYPE).reshape(n)
@@ -237,8 +252,10 @@ def build(scene: Scene, builder: str = "sah", threads: int = 0,
           methods: Sequence[str] | None = None, epo: bool = False) -> Accel:
     """Build the BVH of a scene: builder ``"sah"`` (binned SAH), ``"sbvh"`` (spatial splits) or
     ``"median"``; threads 0 = all cores (the tree is the same for every count). methods: the
-    method ids to make layouts for (None = every method; fewer save memory). epo: also compute
-    the tree's EPO. Releases the GIL while building.
+    method ids (or ``"auto"``) to make layouts for now; None (the default) makes only the layout
+    ``"auto"`` traces, and any other method's layout is made on its first use (from the scene,
+    which the accel keeps). ``methods=raycode.METHODS`` makes every layout up front. epo: also
+    compute the tree's EPO. Releases the GIL while building.
     """
     if not isinstance(scene, Scene):
         raise ValueError(f"scene: expected a raycode.Scene, got {type(scene).__name__}")
@@ -247,3 +264,9 @@ def build(scene: Scene, builder: str = "sah", threads: int = 0,
     core = _raycode.build(scene._core, str(builder), non_negative(threads, "threads"), methods,
                           bool(epo))
     return Accel(core, scene, bool(epo))
+
+
+def _accel_from_state(scene: Scene, data: bytes, epo: bool) -> Accel:
+    """Unpickles an Accel: its tree and layouts as they were, nothing rebuilt (ValueError for
+    bytes of another format or version, damaged ones, or a scene that is not the accel's)."""
+    return Accel(_raycode.accel_from_bytes(data, scene._core), scene, bool(epo))

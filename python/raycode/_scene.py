@@ -16,10 +16,15 @@ class Scene:
     Make one with :meth:`Scene.load` or :meth:`Scene.from_arrays`.
     """
 
-    __slots__ = ("_core",)
+    __slots__ = ("_core", "_faces")
 
     def __init__(self, core: _raycode.Scene) -> None:
         self._core = core
+        self._faces: np.ndarray | None = None
+
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        # Compact bytes (the scene cache's format): the indexed mesh, or a soup's triangles.
+        return _scene_from_bytes, (self._core.to_bytes(),)
 
     @staticmethod
     def load(path_or_spec: str | os.PathLike[str],
@@ -82,8 +87,31 @@ class Scene:
         """The triangles, a read-only (F, 3, 3) float32 view: triangle, corner, xyz."""
         return self._core.triangles
 
+    @property
+    def vertices(self) -> np.ndarray:
+        """The indexed mesh's vertices, a read-only (V, 3) float32 view: those of the file (its
+        meshes one after the other, node transforms applied) or of :meth:`from_arrays`; for a
+        procedural scene (a triangle soup) its corners, bit-identical ones welded (made on first
+        use). ``vertices[faces]`` is :attr:`triangles` exactly."""
+        return self._core.vertices
+
+    @property
+    def faces(self) -> np.ndarray:
+        """The indexed mesh's faces, a read-only (F, 3) int64 array of indices into
+        :attr:`vertices`, in load order (face i is triangle i)."""
+        if self._faces is None:
+            f = self._core.faces_u32.astype(np.int64)
+            f.flags.writeable = False
+            self._faces = f
+        return self._faces
+
     def __len__(self) -> int:
         return self.triangle_count
 
     def __repr__(self) -> str:
         return f"raycode.Scene({self.name!r}, {self.triangle_count} triangles)"
+
+
+def _scene_from_bytes(data: bytes) -> Scene:
+    """Unpickles a Scene (ValueError for bytes of another format or version, or damaged)."""
+    return Scene(_raycode.Scene.from_bytes(data))

@@ -14,7 +14,10 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <functional>
+#include <mutex>
 #include <optional>
+#include <shared_mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -40,10 +43,56 @@ static_assert(sizeof(RayCounters) == 7 * sizeof(uint32_t));
 constexpr size_t kChunk = size_t(1) << 16;
 constexpr double kChunkSeconds = 0.25;
 
+// Auto's method on an accel that may lack layouts: choose_method's pick among those it holds,
+// else the first row's method (whose layout ensure_method makes); the rule's last CPU row,
+// stack-dist, where that row's layout is past its limits. Call with the shared lock held.
+Method auto_method_of(const Accel& a) {
+  try {
+    return choose_method(a, WideIsa::Auto).method;
+  } catch (const Error&) {
+    const Method first = choose_method(WideIsa::Auto).method;
+    return has_layout(a, first) ? Method::StackDist : first;
+  }
+}
+
+// Makes the layout method m traces unless the accel holds it (or left it out past its limits:
+// tracing then names the limit). Two threads asking at once: one makes it, the other waits and
+// finds it made.
+void ensure_method(Accel& a, const Scene& scene, Method m) {
+  nb::gil_scoped_release unlocked;
+  {
+    std::shared_lock read(layouts_mutex(a));
+    if (has_layout(a, m)) return;
+  }
+  std::unique_lock write(layouts_mutex(a));
+  if (!has_layout(a, m)) add_layouts(a, scene, {m});
+}
+
+// The method to trace for an id or "auto", its layout made: what the Python classes call before
+// every trace or query of a method.
+std::string prepare_method(Accel& a, const Scene& scene, const std::string& id) {
+  if (id != kAutoMethodId) {
+    const Method m = value_errors([&] { return parse_method(id); });
+    ensure_method(a, scene, m);
+    return std::string(method_id(m));
+  }
+  for (;;) {
+    Method m;
+    {
+      std::shared_lock read(layouts_mutex(a));
+      m = auto_method_of(a);
+      if (has_layout(a, m)) return std::string(method_id(m));
+    }
+    ensure_method(a, scene, m);
+  }
+}
+
 Accel build(const Scene& scene, const std::string& builder, uint64_t threads,
             const std::optional<std::vector<std::string>>& methods, bool epo) {
   BuildOptions o;
   const Builder b = value_errors([&] { return parse_builder(builder); });
+  // By default the layout auto traces alone: the others are made on first use.
+  o.methods = {choose_method(WideIsa::Auto).method};
   if (methods) {
     o.methods.clear();
     for (const std::string& id : *methods)
@@ -56,10 +105,29 @@ Accel build(const Scene& scene, const std::string& builder, uint64_t threads,
   return build_accel(scene, b, o);
 }
 
+nb::bytes to_bytes(const Accel& a, const Scene& scene) {
+  std::string out;
+  {
+    nb::gil_scoped_release unlocked;
+    std::shared_lock read(layouts_mutex(a));
+    out = accel_to_bytes(a, scene);
+  }
+  return nb::bytes(out.data(), out.size());
+}
+
+Accel from_bytes(const nb::bytes& bytes, const Scene& scene) {
+  const std::string_view in(static_cast<const char*>(bytes.data()), bytes.size());
+  return value_errors([&] {
+    nb::gil_scoped_release unlocked;
+    return accel_from_bytes(in, scene);
+  });
+}
+
 // The ids of the methods the CPU tracer accepts on this accel, asked of trace() itself (with no
 // rays): a layout the build left out, raycode-sib past its limits and methods the CPU tracer
 // refuses are not among them.
 std::vector<std::string> available_methods(const Accel& a) {
+  std::shared_lock read(layouts_mutex(a));
   std::vector<std::string> out;
   for (Method m : all_methods()) {
     try {
@@ -78,7 +146,8 @@ std::vector<std::string> cpu_method_ids() {
   return available_methods(build_accel(one, Builder::Sah));
 }
 
-// A method id, or "auto": choose_method's pick among the layouts this accel holds.
+// A method id, or "auto": choose_method's pick among the layouts this accel holds. Call with
+// the shared lock held.
 Method method_of(const Accel& a, const std::string& id) {
   if (id == kAutoMethodId) return choose_method(a, WideIsa::Auto).method;
   return value_errors([&] { return parse_method(id); });
@@ -88,12 +157,16 @@ void trace_into(const Accel& a, const Rays& rays, const HitsOut& hits,
                 const std::optional<CountersOut>& counters, const std::string& method,
                 const std::string& mode, uint64_t threads, uint64_t seed, bool validate) {
   TraceOptions o;
-  o.method = method_of(a, method);
+  {
+    nb::gil_scoped_release unlocked;
+    std::shared_lock read(layouts_mutex(a));
+    o.method = method_of(a, method);
+    check_method(a, o.method);
+  }
   o.mode = value_errors([&] { return parse_hit_mode(mode); });
   check_thread_count(threads);
   o.threads = uint32_t(threads);
   o.seed = seed;
-  check_method(a, o.method);
   const size_t n = rays.shape(0);
   if (hits.shape(0) != n || (counters && counters->shape(0) != n))
     throw nb::value_error("trace: the outputs and the rays differ in length");
@@ -112,6 +185,7 @@ void trace_into(const Accel& a, const Rays& rays, const HitsOut& hits,
     const auto t0 = std::chrono::steady_clock::now();
     {
       nb::gil_scoped_release unlocked;
+      std::shared_lock read(layouts_mutex(a));
       trace(a, all_rays.subspan(first, count), all_hits.subspan(first, count), o,
             all_counters ? &piece : nullptr);
       if (all_counters)
@@ -133,6 +207,7 @@ void trace_unchunked(const Accel& a, const Rays& rays, const HitsOut& hits,
   if (hits.shape(0) != rays.shape(0))
     throw nb::value_error("trace: the outputs and the rays differ in length");
   TraceOptions o;
+  std::shared_lock read(layouts_mutex(a));  // held with the GIL: it waits for no GIL meanwhile
   o.method = method_of(a, method);
   o.threads = uint32_t(threads);
   trace(a, {reinterpret_cast<const Ray*>(rays.data()), rays.shape(0)},
@@ -140,6 +215,13 @@ void trace_unchunked(const Accel& a, const Rays& rays, const HitsOut& hits,
 }
 
 }  // namespace
+
+std::shared_mutex& layouts_mutex(const Accel& accel) {
+  // Striped by address: a fixed table, nothing to free with the accel; two accels that share a
+  // stripe only wait for each other's (rare) layout builds.
+  static std::shared_mutex stripes[64];
+  return stripes[std::hash<const void*>{}(&accel) % 64];
+}
 
 void bind_accel(nb::module_& m) {
   nb::class_<Accel>(m, "Accel", "A scene's BVH and the traversal layouts of its methods.")
@@ -165,32 +247,55 @@ void bind_accel(nb::module_& m) {
       .def_prop_ro("methods", &available_methods, "Ids of the methods this accel can trace.")
       .def_prop_ro(
           "auto_method",
-          [](const Accel& a) { return std::string(method_id(choose_method(a, WideIsa::Auto).method)); },
+          [](const Accel& a) {
+            std::shared_lock read(layouts_mutex(a));
+            return std::string(method_id(choose_method(a, WideIsa::Auto).method));
+          },
           "The method \"auto\" traces this accel with here (choose_method, docs/methods.md).")
       .def_prop_ro(
           "auto_reason",
-          [](const Accel& a) { return std::string(choose_method(a, WideIsa::Auto).reason); },
+          [](const Accel& a) {
+            std::shared_lock read(layouts_mutex(a));
+            return std::string(choose_method(a, WideIsa::Auto).reason);
+          },
           "The reason of auto's rule row for auto_method.")
       .def(
           "layout_nodes",
           [](const Accel& a, const std::string& id) {
-            return a.layout_nodes(value_errors([&] { return parse_method(id); }));
+            const Method mm = value_errors([&] { return parse_method(id); });
+            std::shared_lock read(layouts_mutex(a));
+            return a.layout_nodes(mm);
           },
           nb::arg("method"), "Nodes of the layout the method traverses.")
       .def(
           "layout_bytes",
           [](const Accel& a, const std::string& id) {
-            return a.layout_bytes(value_errors([&] { return parse_method(id); }));
+            const Method mm = value_errors([&] { return parse_method(id); });
+            std::shared_lock read(layouts_mutex(a));
+            return a.layout_bytes(mm);
           },
           nb::arg("method"), "Bytes of the layout the method traverses (triangles not counted).")
       .def_prop_ro(
           "raycode_sib_unavailable",
-          [](const Accel& a) { return a.layouts[Layout::RaycodeSib].unavailable; },
+          [](const Accel& a) {
+            std::shared_lock read(layouts_mutex(a));
+            return a.layouts[Layout::RaycodeSib].unavailable;
+          },
           "Why raycode-sib is missing from a tree past its limits, else empty.");
   m.def("build", &build, nb::arg("scene"), nb::arg("builder") = "sah", nb::arg("threads") = 0,
         nb::arg("methods") = nb::none(), nb::arg("epo") = false,
         "Builds the BVH (builder sah, sbvh or median; threads 0 = all cores) and the layouts of "
-        "`methods` (method ids; None = every method). Releases the GIL.");
+        "`methods` (method ids or auto; None = auto's alone: prepare_method makes the others). "
+        "Releases the GIL.");
+  m.def("prepare_method", &prepare_method, nb::arg("accel"), nb::arg("scene"), nb::arg("method"),
+        "The method id to trace for `method` (auto resolved), its layout made from the scene the "
+        "accel was built from when the accel lacks it (thread-safe; releases the GIL).");
+  m.def("accel_to_bytes", &to_bytes, nb::arg("accel"), nb::arg("scene"),
+        "The accel as bytes: tree and layouts, not the scene's triangles (src/accel/"
+        "accel_bytes.cpp).");
+  m.def("accel_from_bytes", &from_bytes, nb::arg("data"), nb::arg("scene"),
+        "The accel of accel_to_bytes, nothing rebuilt; ValueError for bytes of another format or "
+        "version, truncated or corrupted ones and a scene that is not the accel's.");
   m.def("trace_into", &trace_into, nb::arg("accel"), nb::arg("rays").noconvert(),
         nb::arg("hits").noconvert(), nb::arg("counters").noconvert().none(), nb::arg("method"),
         nb::arg("mode"), nb::arg("threads"), nb::arg("seed"), nb::arg("validate"),

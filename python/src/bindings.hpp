@@ -5,13 +5,26 @@
 // FileNotFoundError; std::bad_alloc is MemoryError (nanobind's own translation).
 #include <nanobind/nanobind.h>
 
+#include <shared_mutex>
 #include <utility>
 
 #include "raycode/core/error.hpp"
 
+namespace raycode {
+struct Accel;
+}
+
 namespace raycode::python {
 
 namespace nb = nanobind;
+
+// Lazy layouts: raycode.build makes auto's layout alone, and a method's layout is added to the
+// accel on its first use (ensure_method in accel.cpp, under the unique lock of this mutex, with
+// the GIL released and never taken while it is held). Every call that reads an accel's layouts
+// (traces, queries, the method lists) holds the shared lock meanwhile; take it with the GIL
+// released where the call may wait, and release it before taking the GIL back (the tracers do so
+// per chunk), so that no thread holds it while it waits for the GIL.
+std::shared_mutex& layouts_mutex(const Accel& accel);
 
 void bind_scene(nb::module_& m);
 void bind_accel(nb::module_& m);

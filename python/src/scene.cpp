@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -62,9 +63,16 @@ Scene from_arrays(const Vertices& vertices, const Faces& faces, const std::strin
   const size_t nv = vertices.shape(0), nf = faces.shape(0);
   const float* v = vertices.data();
   const int64_t* f = faces.data();
+  if (nv > UINT32_MAX)
+    throw nb::value_error(("vertices: " + std::to_string(nv) + " vertices, more than " +
+                           std::to_string(UINT32_MAX) + " (faces are 32-bit indices)")
+                              .c_str());
   Scene s;
   s.name = name;
   s.triangles.resize(nf);
+  s.vertices.resize(nv);
+  std::memcpy(s.vertices.data(), v, nv * sizeof(Vec3f));
+  s.faces.resize(nf);
   for (size_t i = 0; i < nf; ++i) {
     Vec3f corner[3];
     for (int k = 0; k < 3; ++k) {
@@ -74,11 +82,25 @@ Scene from_arrays(const Vertices& vertices, const Faces& faces, const std::strin
                                " is out of range (" + std::to_string(nv) + " vertices)")
                                   .c_str());
       corner[k] = {v[3 * j], v[3 * j + 1], v[3 * j + 2]};
+      s.faces[i][k] = uint32_t(j);
     }
     s.triangles[i] = {corner[0], corner[1], corner[2]};
   }
   value_errors([&] { check_scene(s); });
   return s;
+}
+
+nb::bytes to_bytes(const Scene& s) {
+  const std::string out = scene_to_bytes(s);
+  return nb::bytes(out.data(), out.size());
+}
+
+Scene from_bytes(const nb::bytes& bytes) {
+  const std::string_view in(static_cast<const char*>(bytes.data()), bytes.size());
+  return value_errors([&] {
+    nb::gil_scoped_release unlocked;
+    return scene_from_bytes(in);
+  });
 }
 
 nb::tuple bounds(const Scene& s) {
@@ -114,7 +136,33 @@ void bind_scene(nb::module_& m) {
                 s.triangles.data(), {s.triangles.size(), 3, 3}, nb::handle());
           },
           nb::rv_policy::reference_internal,
-          "The triangles as a read-only (F, 3, 3) float32 view (triangle, corner, xyz).");
+          "The triangles as a read-only (F, 3, 3) float32 view (triangle, corner, xyz).")
+      .def_prop_ro(
+          "vertices",
+          [](Scene& s) {
+            index_scene(s);  // a soup's mesh is welded on first use (the triangles stay)
+            return nb::ndarray<nb::numpy, const float, nb::shape<-1, 3>>(
+                s.vertices.data(), {s.vertices.size(), 3}, nb::handle());
+          },
+          nb::rv_policy::reference_internal,
+          "The indexed mesh's vertices, a read-only (V, 3) float32 view: those loaded or given, "
+          "or for a soup (procedural scenes) its corners welded where bit-identical.")
+      .def_prop_ro(
+          "faces_u32",
+          [](Scene& s) {
+            index_scene(s);
+            return nb::ndarray<nb::numpy, const uint32_t, nb::shape<-1, 3>>(
+                s.faces.data(), {s.faces.size(), 3}, nb::handle());
+          },
+          nb::rv_policy::reference_internal,
+          "The indexed mesh's faces, a read-only (F, 3) uint32 view (raycode.Scene.faces gives "
+          "int64).")
+      .def("to_bytes", &to_bytes,
+           "The scene as bytes (the scene cache's format, docs/formats.md): its indexed mesh, or "
+           "its triangles for a soup, and its name.")
+      .def_static("from_bytes", &from_bytes, nb::arg("data"),
+                  "The scene of to_bytes; ValueError for bytes of another format or version, "
+                  "truncated or corrupted ones.");
   m.def("procedural_scene_names", &procedural_scene_names, "NAME of every proc:NAME scene.");
   m.attr("MAX_PROCEDURAL_SIZE") = kMaxProceduralSize;
 }

@@ -65,7 +65,8 @@ def scene():
 
 @pytest.fixture(scope="module")
 def accel(scene):
-    return import_raycode().build(scene, "sah")
+    rc = import_raycode()
+    return rc.build(scene, "sah", methods=rc.METHODS)  # every layout up front
 
 
 @pytest.fixture(scope="module")

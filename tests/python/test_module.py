@@ -57,7 +57,7 @@ def test_empty_scene_traces_misses():
 
 @pytest.mark.parametrize("builder", raycode.BUILDERS)
 def test_build_statistics(scene, builder):
-    a = raycode.build(scene, builder, threads=1, epo=True)
+    a = raycode.build(scene, builder, threads=1, epo=True, methods=raycode.METHODS)
     assert a.builder == builder and a.triangle_count == scene.triangle_count
     assert a.nodes == 2 * a.leaves - 1 and a.depth >= 1 and a.refs >= scene.triangle_count
     if builder != "sbvh":
@@ -111,10 +111,10 @@ def test_build_only_some_methods(scene, rays):
     a = raycode.build(scene, methods=["raycode-geo"])
     assert a.methods == ["raycode-geo", "raycode-trail", "dist-trail", "dist-trail-short"]
     a.trace(rays[:10], method="raycode-geo")
-    with pytest.raises(RuntimeError, match="method 'skip-fixed' is unavailable"):
-        a.trace(rays[:10], method="skip-fixed")
-    with pytest.raises(RuntimeError, match="brute"):
-        a.trace(rays[:10], method="brute")
+    # Any other method's layout is made on its first use (tests/python/test_pickle.py).
+    a.trace(rays[:10], method="skip-fixed")
+    a.trace(rays[:10], method="brute")
+    assert {"skip-fixed", "brute"} <= set(a.methods)
     assert raycode.build(scene, methods="stack-dist").methods == ["stack-dist", "stack-axis",
                                                                    "stack-naive", "stack-random"]
 
