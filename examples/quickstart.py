@@ -20,7 +20,8 @@ print(scene, "bounds", scene.bounds.tolist())
 
 accel = raycode.build(scene, builder="sah")
 print(f"SAH BVH: {accel.nodes} nodes, depth {accel.depth}, SAH cost {accel.sah_cost:.1f}, "
-      f"{accel.build_ms:.0f} ms, raycode-geo layout {accel.layout_bytes['raycode-geo'] / 2**20:.1f} MiB")
+      f"{accel.build_ms:.0f} ms, {accel.auto_method} layout "
+      f"{accel.layout_bytes[accel.auto_method] / 2**20:.1f} MiB (other methods' are made on first use)")
 
 # Rays are (N, 8) float32: ox oy oz tmin dx dy dz tmax. The CLI's generators are here too.
 width, height = 640, 480

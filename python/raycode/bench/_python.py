@@ -91,7 +91,7 @@ def tracers(args, raycode, scene, accel, rays) -> dict[str, tuple[Tracer, bool]]
 def main(args) -> dict:
     import raycode  # the compiled extension: this mode times it
     scene = raycode.Scene.load(args.scene)
-    accel = raycode.build(scene, "sah")
+    accel = raycode.build(scene, "sah", methods=raycode.METHODS)  # every layout before timing
     rays = raycode.primary_rays(scene, width=args.width, height=args.height)
     threads = [(os.cpu_count() or 1) if t == "all" else int(t)
                for t in args.threads_list.split(",")]
