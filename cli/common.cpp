@@ -214,10 +214,9 @@ static std::filesystem::path scene_cache_dir() {
 Scene load_scene_cli(const std::string& spec) {
   Progress p(fmt::format("loading {}", spec));
   return out_of_memory_is_error(fmt::format("loading {}", spec), [&] {
-    Scene s =
-        load_scene(spec, spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir());
-    drop_indexed_mesh(s);  // the commands trace the triangles alone: 24 bytes a face saved
-    return s;
+    // The commands trace the triangles alone: no indexed mesh (its time and memory) is made.
+    return load_scene(
+        spec, spec.rfind("proc:", 0) == 0 ? std::filesystem::path{} : scene_cache_dir(), false);
   });
 }
 

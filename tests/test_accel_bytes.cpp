@@ -163,6 +163,11 @@ TEST(SceneBytes, FileScenesKeepTheirIndexedMesh) {
   EXPECT_EQ(s.faces[1], (Face{0, 2, 3}));
   EXPECT_EQ(s.triangles[1].v2.y, 1.f);
   EXPECT_TRUE(s.indexed());
+  // The CLI's load: the triangles alone, the same ones.
+  const Scene bare = load_scene(obj, {}, false);
+  EXPECT_TRUE(bare.vertices.empty() && bare.faces.empty());
+  ASSERT_EQ(bare.triangles.size(), 2u);
+  EXPECT_EQ(std::memcmp(bare.triangles.data(), s.triangles.data(), 2 * sizeof(Triangle)), 0);
 }
 
 }  // namespace

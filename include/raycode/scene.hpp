@@ -56,7 +56,10 @@ std::vector<std::string> procedural_scene_names();
 // keyed by path, size and modification time; an entry is used only when the source identity it
 // holds is the file's now (else it is rebuilt); an entry that cannot be written is reported as
 // a warning on stderr and the parsed scene is returned.
-Scene load_scene(const std::string& spec, const std::filesystem::path& cache_dir = {});
+// indexed: the scene keeps its indexed mesh (Scene::vertices, faces; file scenes only, made by
+// index_scene); false leaves the triangles alone (the CLI: less memory and load time).
+Scene load_scene(const std::string& spec, const std::filesystem::path& cache_dir = {},
+                 bool indexed = true);
 
 // The procedural generator alone; deterministic for the same name and size.
 Scene make_procedural_scene(const std::string& name, uint32_t size = 0);

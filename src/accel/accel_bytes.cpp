@@ -149,26 +149,39 @@ uint64_t triangles_hash(const std::vector<Triangle>& t) {
   return detail::fnv1a64(t.data(), t.size() * sizeof(Triangle));
 }
 
-// Reads layout L's node array into stores[L] and checks it like build_layout does.
+// Reads layout L's node array into stores[L].
 template <Layout L>
-void read_layout(Reader& r, LayoutStores& stores, const LayoutInput& input) {
+void read_layout(Reader& r, LayoutStores& stores) {
   const uint32_t bytes = r.get<uint32_t>("a layout's node bytes");
   if (bytes != node_bytes(L))
     throw Error(fmt::format("accel data: layout {} has {}-byte nodes, this build's have {}",
                             layout_name(L), bytes, node_bytes(L)));
-  auto& nodes = stored_nodes<L>(stores[L]);
-  r.array(nodes, "a layout's nodes");
-  auto& stored = *std::any_cast<LayoutStored<L>>(&stores[L].stored);
+  r.array(stored_nodes<L>(stores[L]), "a layout's nodes");
+}
+
+// Checks layout L, when it was read, as build_layout does.
+template <Layout L>
+void validate_layout(const LayoutStores& stores, const LayoutInput& input) {
+  const auto* stored = std::any_cast<LayoutStored<L>>(&stores[L].stored);
+  if (!stored) return;
   constexpr Layout from = layout_from(L);
   if constexpr (from == Layout::None) {
-    LayoutBuild<L>::validate(stored, input);
+    LayoutBuild<L>::validate(*stored, input);
   } else {
     const auto* made = std::any_cast<LayoutStored<from>>(&stores[from].stored);
     if (!made)
       throw Error(fmt::format("accel data: layout {} without its {} layout", layout_name(L),
                               layout_name(from)));
-    LayoutBuild<L>::validate(stored, input, *made);
+    LayoutBuild<L>::validate(*stored, input, *made);
   }
+}
+
+// Whether a method that traverses layout l reads the per-reference triangles (every binary
+// layout's: TriangleLeaf over ref_tris; the wide ones read their leaf blocks).
+bool reads_ref_tris(Layout l) {
+  for (Method m : all_methods())
+    if (layout_of(m) == l && m != Method::Brute && wide_width(m) == 0) return true;
+  return false;
 }
 
 }  // namespace
@@ -255,12 +268,6 @@ Accel accel_from_bytes(std::string_view bytes, const Scene& scene) {
   validate(a.tree, a.triangle_count);  // refs are triangle indices, ranges inside refs, ...
   if (s.depth > kMaxDepth) throw Error("accel data: tree statistics past the depth limit");
   if (flags & kKeepsTriangles) a.triangles = scene.triangles;
-  if (flags & kKeepsRefTris) {
-    a.ref_prims = a.tree.refs;
-    a.ref_tris.reserve(a.tree.refs.size());
-    for (uint32_t ref : a.tree.refs) a.ref_tris.push_back(scene.triangles[ref]);
-  }
-  const LayoutInput input{a.tree, a.ref_tris, a.ref_prims, uint32_t(a.tree.refs.size())};
   const uint32_t layouts = r.get<uint32_t>("the layout count");
   if (layouts > r.in.size()) r.need(UINT64_MAX, "the layouts");
   for (uint32_t i = 0; i < layouts; ++i) {
@@ -279,7 +286,7 @@ Accel accel_from_bytes(std::string_view bytes, const Scene& scene) {
       if (state == State::Unavailable)
         st.unavailable = r.text("a layout's reason");
       else if (state == State::Made)
-        read_layout<L>(r, a.layouts, input);
+        read_layout<L>(r, a.layouts);
       else if (state != State::NotMade)
         throw Error("accel data: unknown layout state");
       if (state == State::Unavailable && st.unavailable.empty())
@@ -288,6 +295,18 @@ Accel accel_from_bytes(std::string_view bytes, const Scene& scene) {
     if (!known) throw Error(fmt::format("accel data: layout '{}' is not one this raycode has", id));
   }
   if (!r.in.empty()) throw Error("accel data: bytes after the layouts");
+  // ref_tris are made again from the scene where the accel kept them, and wherever a layout
+  // read needs them, whatever the flags say: no method reads triangles that are not there.
+  bool ref_tris = flags & kKeepsRefTris;
+  for (uint32_t l = 1; l < kLayoutCount; ++l)
+    ref_tris = ref_tris || (a.layouts.of[l].stored.has_value() && reads_ref_tris(Layout(l)));
+  if (ref_tris) {
+    a.ref_prims = a.tree.refs;
+    a.ref_tris.reserve(a.tree.refs.size());
+    for (uint32_t ref : a.tree.refs) a.ref_tris.push_back(scene.triangles[ref]);
+  }
+  const LayoutInput input{a.tree, a.ref_tris, a.ref_prims, uint32_t(a.tree.refs.size())};
+  for_each_layout([&](auto tag) { validate_layout<decltype(tag)::value>(a.layouts, input); });
   return a;
 }
 

@@ -215,7 +215,7 @@ void check_bytes(const std::string& name, const std::vector<char>& bytes, const 
 
 }  // namespace
 
-Scene load_file_mesh(const fs::path& path) {
+Scene load_file_mesh(const fs::path& path, bool indexed) {
   const std::string name = path.string();
   const uint64_t size = check_input_file(path);
   if (size == 0) throw Error(fmt::format("{}: empty file", name));
@@ -262,7 +262,7 @@ Scene load_file_mesh(const fs::path& path) {
   // The indexed mesh: assimp gives an OBJ's shared vertices once per face corner, a PLY's or a
   // glTF's once per mesh, so corners are joined where bit-identical (the file's own sharing,
   // across meshes too); a vertex no face uses is not kept.
-  index_scene(out);
+  if (indexed) index_scene(out);
   return out;
 }
 

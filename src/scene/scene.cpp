@@ -71,6 +71,8 @@ void drop_indexed_mesh(Scene& scene) {
 
 namespace {
 
+Scene load_file_scene(const std::string& spec, const fs::path& cache_dir, bool indexed);
+
 Scene load_procedural(const std::string& spec) {
   const std::string rest = spec.substr(5);
   const size_t colon = rest.find(':');
@@ -95,14 +97,21 @@ Scene load_procedural(const std::string& spec) {
 
 }  // namespace
 
-Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
+Scene load_scene(const std::string& spec, const fs::path& cache_dir, bool indexed) {
   if (spec.empty()) throw Error("empty scene name (give a file or proc:NAME)");
   if (spec.rfind("proc:", 0) == 0) return load_procedural(spec);
+  Scene s = load_file_scene(spec, cache_dir, indexed);
+  if (!indexed) drop_indexed_mesh(s);  // a cache entry may hold one
+  return s;
+}
 
+namespace {
+
+Scene load_file_scene(const std::string& spec, const fs::path& cache_dir, bool indexed) {
   const fs::path path(spec);
   Scene s;
   if (cache_dir.empty()) {
-    s = detail::load_file_mesh(path);
+    s = detail::load_file_mesh(path, indexed);
     s.name = spec;
     check_scene(s);
     return s;
@@ -111,7 +120,7 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
   // The key needs the file's size and mtime: a missing file is reported by the loader.
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
-    s = detail::load_file_mesh(path);  // throws the precise error
+    s = detail::load_file_mesh(path, indexed);  // throws the precise error
   }
   const fs::path cached = detail::cache_file_for(path, cache_dir);
   const SceneSource source = detail::source_of(path);
@@ -130,7 +139,7 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
       // A stale, foreign or damaged cache entry is rebuilt below and overwritten.
     }
   }
-  s = detail::load_file_mesh(path);
+  s = detail::load_file_mesh(path, indexed);
   s.name = spec;
   check_scene(s);
   // A source that changed while it was read is not cached under its old identity.
@@ -149,5 +158,7 @@ Scene load_scene(const std::string& spec, const fs::path& cache_dir) {
   }
   return s;
 }
+
+}  // namespace
 
 }  // namespace raycode

@@ -16,8 +16,8 @@ std::string one_line(std::string s);
 // (format_checks.hpp) then read by assimp (gzip-compressed when the name ends in .gz), in load
 // order: nodes depth first from the root, a node's meshes in order, a mesh's faces in order,
 // node transforms applied. Throws Error naming the file and the problem.
-// The name is the path.
-Scene load_file_mesh(const std::filesystem::path& path);
+// The name is the path; indexed false: the triangles alone.
+Scene load_file_mesh(const std::filesystem::path& path, bool indexed);
 
 // The identity of a source file (reads it whole for the content hash). Throws Error.
 SceneSource source_of(const std::filesystem::path& source);
