@@ -134,6 +134,10 @@ TEST(SceneBytes, IndexedMeshRoundTripsAndDamageIsRefused) {
       std::memcmp(r.triangles.data(), s.triangles.data(), s.triangles.size() * sizeof(Triangle)),
       0);
   EXPECT_EQ(r.faces, s.faces);
+  // One encoding per scene: what is read back writes the same bytes (the cache fuzzer's rule).
+  EXPECT_EQ(scene_to_bytes(r), bytes);
+  const std::string empty = scene_to_bytes(Scene{});
+  EXPECT_EQ(scene_to_bytes(scene_from_bytes(empty)), empty);
   for (size_t n = 0; n < bytes.size(); n += 1 + n / 5)
     EXPECT_THROW((void)scene_from_bytes(bytes.substr(0, n)), Error) << n;
   // A face index past the vertices, with a checksum that matches: refused by the index check.

@@ -80,7 +80,8 @@ struct SceneSource {
 };
 
 // Binary triangle file (raycode's own cache format, docs/formats.md), with the identity of its
-// source; read_scene_binary stores the identity in *source when source is not null.
+// source; read_scene_binary stores the identity in *source when source is not null. The scene
+// keeps its name (and its indexed mesh, when it has one with faces).
 void write_scene_binary(const Scene& scene, const std::filesystem::path& path, const SceneSource& source = {});
 Scene read_scene_binary(const std::filesystem::path& path, SceneSource* source = nullptr);
 // The same format in memory (pickling; the name is kept too): the indexed mesh when the scene

@@ -134,7 +134,8 @@ std::string scene_to_bytes(const Scene& scene, const SceneSource& source) {
   h.triangle_bytes = sizeof(Triangle);
   h.count = scene.triangles.size();
   h.source = source;
-  const bool indexed = scene.indexed();
+  // One encoding per scene: an empty scene is a soup of no triangles.
+  const bool indexed = scene.indexed() && !scene.faces.empty();
   h.flags = indexed ? kIndexed : 0;
   h.vertex_count = indexed ? scene.vertices.size() : 0;
   if (scene.name.size() > UINT32_MAX) throw Error("scene name too long to store");
@@ -162,6 +163,7 @@ Scene scene_from_bytes(std::string_view bytes, SceneSource* source) {
                             kVersion));
   const bool indexed = h.flags == kIndexed;
   if (h.flags & ~kIndexed) throw Error(fmt::format("scene data: unknown flags {:#x}", h.flags));
+  if (indexed && h.count == 0) throw Error("scene data: an indexed mesh of no faces");
   // Each count is bounded by the bytes there are before any product is formed, so no
   // multiplication overflows.
   const uint64_t payload = bytes.size() - sizeof h;
@@ -215,9 +217,7 @@ Scene read_scene_binary(const fs::path& path, SceneSource* source) {
   const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (in.bad()) throw Error(fmt::format("{}: read failed", name));
   try {
-    Scene s = scene_from_bytes(bytes, source);
-    s.name = name;
-    return s;
+    return scene_from_bytes(bytes, source);  // named as stored (load_scene names it by its spec)
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", name, e.what()));
   }
