@@ -1,9 +1,11 @@
 #pragma once
 // Scenes: one triangle array in load order, from a file (checked, then read by assimp; gzip allowed) or a
 // built-in procedural generator ("proc:NAME[:SIZE]"). Host only.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "raycode/core/box.hpp"
@@ -11,11 +13,30 @@
 
 namespace raycode {
 
+using Face = std::array<uint32_t, 3>;  // three indices into Scene::vertices
+
 struct Scene {
   std::string name;                 // the spec it was loaded from
   std::vector<Triangle> triangles;  // prim id = index here
+  // The indexed mesh the triangles were loaded or given as, when there is one: triangle i is
+  // exactly {vertices[faces[i][0]], vertices[faces[i][1]], vertices[faces[i][2]]}. A file's
+  // vertices are its corners joined where bit-identical (index_scene: node transforms applied,
+  // unused vertices gone), those given (Python's from_arrays) are kept as they are. Empty for a
+  // soup (the procedural scenes: index_scene welds one) and where drop_indexed_mesh freed it.
+  std::vector<Vec3f> vertices;
+  std::vector<Face> faces;
   Box3f bounds() const;
+  // Whether vertices and faces hold the scene (an empty scene is indexed: no faces).
+  bool indexed() const {
+    return faces.size() == triangles.size() && (!faces.empty() || vertices.empty());
+  }
 };
+
+// Gives a scene without an indexed mesh one: bit-identical corners become one vertex (first
+// seen first), so vertices[faces] is the triangles exactly. Indexed scenes are left as they are.
+void index_scene(Scene& scene);
+// Frees the indexed mesh (the CLI traces the triangles alone).
+void drop_indexed_mesh(Scene& scene);
 
 // The default scene of every command.
 inline constexpr const char* kDefaultScene = "proc:atrium";
@@ -35,7 +56,10 @@ std::vector<std::string> procedural_scene_names();
 // keyed by path, size and modification time; an entry is used only when the source identity it
 // holds is the file's now (else it is rebuilt); an entry that cannot be written is reported as
 // a warning on stderr and the parsed scene is returned.
-Scene load_scene(const std::string& spec, const std::filesystem::path& cache_dir = {});
+// indexed: the scene keeps its indexed mesh (Scene::vertices, faces; file scenes only, made by
+// index_scene); false leaves the triangles alone (the CLI: less memory and load time).
+Scene load_scene(const std::string& spec, const std::filesystem::path& cache_dir = {},
+                 bool indexed = true);
 
 // The procedural generator alone; deterministic for the same name and size.
 Scene make_procedural_scene(const std::string& name, uint32_t size = 0);
@@ -56,8 +80,14 @@ struct SceneSource {
 };
 
 // Binary triangle file (raycode's own cache format, docs/formats.md), with the identity of its
-// source; read_scene_binary stores the identity in *source when source is not null.
+// source; read_scene_binary stores the identity in *source when source is not null. The scene
+// keeps its name (and its indexed mesh, when it has one with faces).
 void write_scene_binary(const Scene& scene, const std::filesystem::path& path, const SceneSource& source = {});
 Scene read_scene_binary(const std::filesystem::path& path, SceneSource* source = nullptr);
+// The same format in memory (pickling; the name is kept too): the indexed mesh when the scene
+// has one, else the triangles. scene_from_bytes throws Error for bytes of another format or
+// version, truncated or corrupted ones.
+std::string scene_to_bytes(const Scene& scene, const SceneSource& source = {});
+Scene scene_from_bytes(std::string_view bytes, SceneSource* source = nullptr);
 
 }  // namespace raycode
