@@ -7,6 +7,10 @@ raycode's traversal methods and read the counters.
     rays = raycode.generate_rays(scene, "primary", width=640, height=480)
     hits = accel.trace(rays, method="raycode-geo")       # dict of t, prim, u, v
 
+    rs = raycode.RaycastingScene()                        # Open3D's RaycastingScene calls
+    rs.add_triangles(vertices, faces)
+    ans = rs.cast_rays(rs.create_rays_pinhole(60, [0, 0, 0], [0, 0, -5], [0, 1, 0], 640, 480))
+
 docs/python.md is the manual.
 """
 from __future__ import annotations
@@ -29,6 +33,7 @@ else:
     from ._arrays import COUNTER_FIELDS, HIT_DTYPE, MISS
     from ._raygen import (ao_rays, default_view, diffuse_rays, dir_rays, generate_rays, inside_rays,
                           primary_rays, shadow_rays)
+    from ._raycasting import INVALID_ID, RaycastingScene
     from ._scene import Scene
 
     __version__ = "0.1.0"
@@ -63,8 +68,8 @@ else:
 
 
 __all__ = [
-    "Accel", "BUILDERS", "COUNTER_FIELDS", "HIT_DTYPE", "MAX_THREADS", "METHODS", "MISS", "MODES",
-    "RAY_KINDS", "Scene", "ao_rays", "build", "default_view", "diffuse_rays", "dir_rays",
-    "generate_rays", "inside_rays", "method_family", "method_info", "primary_rays", "procedural_scenes",
-    "shadow_rays",
+    "Accel", "BUILDERS", "COUNTER_FIELDS", "HIT_DTYPE", "INVALID_ID", "MAX_THREADS", "METHODS",
+    "MISS", "MODES", "RAY_KINDS", "RaycastingScene", "Scene", "ao_rays", "build", "default_view",
+    "diffuse_rays", "dir_rays", "generate_rays", "inside_rays", "method_family", "method_info",
+    "primary_rays", "procedural_scenes", "shadow_rays",
 ]

@@ -22,9 +22,22 @@ def shape_text(shape: tuple[int, ...]) -> str:
     return "(" + ", ".join(str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
 
 
+def as_array(a: Any) -> np.ndarray:
+    """a as an ndarray: an ndarray itself; an Open3D tensor (``open3d.core.Tensor``) through
+    its own ``.numpy()`` (no copy for a CPU tensor, a copy from another device), recognised by
+    its type's module so that open3d is never imported here; anything else by np.asarray
+    (lists, scalars, buffers such as Open3D's legacy Vector3dVector, torch CPU tensors)."""
+    if type(a) is np.ndarray:
+        return a
+    if type(a).__module__.startswith("open3d") and hasattr(a, "numpy"):
+        # np.asarray would make a 0-d object array of it; .numpy() works on CPU tensors only.
+        return (a if str(a.device).startswith("CPU") else a.cpu()).numpy()
+    return np.asarray(a)
+
+
 def real_array(a: Any, name: str) -> np.ndarray:
     """a as an ndarray of a real (bool, integer or floating) dtype, else ValueError."""
-    arr = np.asarray(a)
+    arr = as_array(a)
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"{name}: expected a real-valued array, got dtype {arr.dtype}")
     return arr

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _raycode
-from ._arrays import real_array, shape_text
+from ._arrays import as_array, real_array, shape_text
 
 
 class Scene:
@@ -49,7 +49,7 @@ class Scene:
         too large vertices.
         """
         v = real_array(vertices, "vertices")
-        f = np.asarray(faces)
+        f = as_array(faces)
         if v.ndim != 2 or v.shape[1] != 3:
             raise ValueError(f"vertices: expected shape (V, 3), got {shape_text(v.shape)}")
         if f.ndim != 2 or f.shape[1] != 3:
