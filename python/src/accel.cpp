@@ -47,7 +47,8 @@ Accel build(const Scene& scene, const std::string& builder, uint64_t threads,
   if (methods) {
     o.methods.clear();
     for (const std::string& id : *methods)
-      o.methods.push_back(value_errors([&] { return parse_method_or_auto(id, WideIsa::Auto); }));
+      o.methods.push_back(id == kAutoMethodId ? choose_method(WideIsa::Auto).method
+                                              : parse_python_method(id));
   }
   check_thread_count(threads);
   o.sah.threads = o.median.threads = o.sbvh.sah.threads = uint32_t(threads);
@@ -78,10 +79,27 @@ std::vector<std::string> cpu_method_ids() {
   return available_methods(build_accel(one, Builder::Sah));
 }
 
+// The ids a message of the module offers: "auto" and the methods the CPU tracer runs when
+// tracing (the library's own message also offers the CLI's "all" and the GPU-only methods,
+// which Python has no use for), every id of the table for the method-table queries.
+const std::string& valid_method_list(bool traced) {
+  static const auto join = [](const std::vector<std::string>& ids, std::string s) {
+    for (const std::string& id : ids) s += (s.empty() ? "" : ", ") + id;
+    return s;
+  };
+  static const std::string cpu = join(cpu_method_ids(), std::string(kAutoMethodId));
+  static const std::string every = [] {
+    std::vector<std::string> ids;
+    for (Method m : all_methods()) ids.emplace_back(method_id(m));
+    return join(ids, "");
+  }();
+  return traced ? cpu : every;
+}
+
 // A method id, or "auto": choose_method's pick among the layouts this accel holds.
 Method method_of(const Accel& a, const std::string& id) {
   if (id == kAutoMethodId) return choose_method(a, WideIsa::Auto).method;
-  return value_errors([&] { return parse_method(id); });
+  return parse_python_method(id);
 }
 
 void trace_into(const Accel& a, const Rays& rays, const HitsOut& hits,
@@ -141,6 +159,22 @@ void trace_unchunked(const Accel& a, const Rays& rays, const HitsOut& hits,
 
 }  // namespace
 
+Method parse_python_method(const std::string& id, bool traced) {
+  Method m{};
+  try {
+    m = parse_method(id);
+  } catch (const Error&) {
+    throw nb::value_error(
+        ("unknown method '" + id + "' (valid: " + valid_method_list(traced) + ")").c_str());
+  }
+  if (traced && !runs_on(m, Device::Cpu))
+    throw nb::value_error(("method '" + id +
+                           "' runs on the GPU only; the Python module traces on the CPU (valid: " +
+                           valid_method_list(true) + ")")
+                              .c_str());
+  return m;
+}
+
 void bind_accel(nb::module_& m) {
   nb::class_<Accel>(m, "Accel", "A scene's BVH and the traversal layouts of its methods.")
       .def_prop_ro("builder", [](const Accel& a) { return std::string(builder_id(a.builder)); })
@@ -174,13 +208,13 @@ void bind_accel(nb::module_& m) {
       .def(
           "layout_nodes",
           [](const Accel& a, const std::string& id) {
-            return a.layout_nodes(value_errors([&] { return parse_method(id); }));
+            return a.layout_nodes(parse_python_method(id, false));
           },
           nb::arg("method"), "Nodes of the layout the method traverses.")
       .def(
           "layout_bytes",
           [](const Accel& a, const std::string& id) {
-            return a.layout_bytes(value_errors([&] { return parse_method(id); }));
+            return a.layout_bytes(parse_python_method(id, false));
           },
           nb::arg("method"), "Bytes of the layout the method traverses (triangles not counted).")
       .def_prop_ro(
@@ -207,13 +241,13 @@ void bind_accel(nb::module_& m) {
   m.def(
       "method_family",
       [](const std::string& id) {
-        return std::string(method_family(value_errors([&] { return parse_method(id); })));
+        return std::string(method_family(parse_python_method(id, false)));
       },
       nb::arg("method"));
   m.def(
       "method_info",
       [](const std::string& id) {
-        const MethodInfo i = method_info(value_errors([&] { return parse_method(id); }));
+        const MethodInfo i = method_info(parse_python_method(id, false));
         nb::dict d;
         d["family"] = std::string(i.family);
         d["layout"] = std::string(i.layout);

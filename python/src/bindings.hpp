@@ -5,9 +5,11 @@
 // FileNotFoundError; std::bad_alloc is MemoryError (nanobind's own translation).
 #include <nanobind/nanobind.h>
 
+#include <string>
 #include <utility>
 
 #include "raycode/core/error.hpp"
+#include "raycode/method.hpp"
 
 namespace raycode::python {
 
@@ -16,6 +18,11 @@ namespace nb = nanobind;
 void bind_scene(nb::module_& m);
 void bind_accel(nb::module_& m);
 void bind_raygen(nb::module_& m);
+
+// A method id as the module's calls take it (not "auto"), else ValueError listing the ids
+// valid there: with traced, "auto" and the methods the CPU tracer runs (a GPU-only id is
+// refused); else every id of the method table (method_info, layout sizes).
+Method parse_python_method(const std::string& id, bool traced = true);
 
 // Runs f, whose every raycode::Error means that an argument was bad: ValueError.
 template <class F>
