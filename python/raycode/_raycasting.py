@@ -64,10 +64,11 @@ def _mesh_arrays(mesh: Any) -> tuple[Any, Any]:
             raise InputError("mesh: an Open3D TriangleMesh without vertex positions or "
                              "triangle indices")
         return mesh.vertex["positions"], mesh.triangle["indices"]
+    if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):  # trimesh.Trimesh
+        # (before the next test: a Trimesh's .triangles is its triangle soup)
+        return mesh.vertices, mesh.faces
     if hasattr(mesh, "vertices") and hasattr(mesh, "triangles"):  # open3d.geometry.TriangleMesh
         return mesh.vertices, mesh.triangles
-    if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):  # trimesh.Trimesh
-        return mesh.vertices, mesh.faces
     raise InputError(f"add_triangles: expected (vertex_positions, triangle_indices) or a "
                      f"triangle mesh, got {type(mesh).__name__}")
 
