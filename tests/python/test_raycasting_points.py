@@ -36,13 +36,19 @@ def test_closest_points_match_open3d(meshes, scenes, points, record_property):
     for k in ref:
         assert got[k].dtype == ref[k].dtype and got[k].shape == ref[k].shape, k
     scale = float(np.abs(points).max())
-    assert np.allclose(got["points"], ref["points"], rtol=0, atol=1e-5 * scale)
     same = (got["geometry_ids"] == ref["geometry_ids"]) & (got["primitive_ids"] == ref["primitive_ids"])
-    # Elsewhere a tie: the closest point is on an edge or a vertex that both triangles share.
+    assert np.allclose(got["points"][same], ref["points"][same], rtol=0, atol=1e-6 * scale)
+    # Elsewhere a tie within float rounding: the distance moves only to second order along the
+    # surface near its minimum, so two triangles (or points 1e-4 apart on a shared edge) can be
+    # as close to the float; the distances agree.
     d = np.linalg.norm(got["points"] - points, axis=1)
     d_ref = np.linalg.norm(ref["points"] - points, axis=1)
-    assert np.allclose(d[~same], d_ref[~same], rtol=1e-5, atol=1e-6 * scale)
-    assert same.mean() > 0.8
+    assert np.allclose(d, d_ref, rtol=1e-6, atol=1e-7 * scale)
+    # Points outside a convex mesh are often closest to an edge or a vertex, which two or more
+    # triangles share: the same point, another triangle.
+    tie = ~same
+    assert np.allclose(got["points"][tie], ref["points"][tie], rtol=0, atol=3e-4 * scale)
+    assert same.mean() > 0.6
     assert np.allclose(got["primitive_uvs"][same], ref["primitive_uvs"][same], atol=1e-4)
     assert np.allclose(got["primitive_normals"][same], ref["primitive_normals"][same], atol=1e-5)
     for g, (v, f) in enumerate(meshes):
