@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import numbers
 import pickle
+import threading
 from typing import Any
 
 import numpy as np
@@ -117,6 +118,7 @@ class RaycastingScene:
         self._vertices: list[np.ndarray] = []
         self._triangles: list[np.ndarray] = []
         self._accel: Accel | None = None
+        self._commit_lock = threading.Lock()  # one build when threads query a new scene at once
         self._geometry_of_prim = np.zeros(0, dtype=np.uint32)
         self._first_prim_of_geometry = np.zeros(0, dtype=np.uint32)
         self._face_normals = np.zeros((0, 3), dtype=np.float32)
@@ -165,8 +167,15 @@ class RaycastingScene:
         return self._commit()
 
     def _commit(self) -> Accel:
-        if self._accel is not None:
+        accel = self._accel
+        if accel is not None:
+            return accel
+        with self._commit_lock:
+            if self._accel is None:
+                self._build()
             return self._accel
+
+    def _build(self) -> None:
         counts = np.array([len(f) for f in self._triangles], dtype=np.int64)
         if counts.sum() >= MISS:
             raise InputError(f"add_triangles: {counts.sum()} triangles in all, past the "
@@ -178,9 +187,7 @@ class RaycastingScene:
         else:
             vertices, faces = np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64)
         scene = Scene.from_arrays(vertices, faces, name="RaycastingScene")
-        accel = build(scene, threads=self._build_threads)
-        self._set_tables(accel, counts)
-        return accel
+        self._set_tables(build(scene, threads=self._build_threads), counts)
 
     def _set_tables(self, accel: Accel, counts: np.ndarray) -> None:
         """The per-triangle and per-geometry tables the queries map raycode's scene triangle
