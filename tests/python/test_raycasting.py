@@ -129,13 +129,14 @@ def test_list_intersections_matches_open3d(meshes, scenes, rays):
 
 def test_empty_scene_is_open3d_s(rays):
     mine, theirs = raycode.RaycastingScene(), O3DScene()
-    got, ref = mine.cast_rays(rays[:10]), numpy_result(theirs.cast_rays(rays[:10]))
+    few = rays[:10]
+    got, ref = mine.cast_rays(few), numpy_result(theirs.cast_rays(few))
     for k in ref:
         assert np.array_equal(got[k], ref[k]) and got[k].dtype == ref[k].dtype, k
-    assert np.array_equal(mine.test_occlusions(rays[:10]), numpy_result(theirs.test_occlusions(rays[:10])))
-    assert np.array_equal(mine.count_intersections(rays[:10]),
-                          numpy_result(theirs.count_intersections(rays[:10])))
-    lx, lref = mine.list_intersections(rays[:10]), numpy_result(theirs.list_intersections(rays[:10]))
+    assert np.array_equal(mine.test_occlusions(few), numpy_result(theirs.test_occlusions(few)))
+    assert np.array_equal(mine.count_intersections(few),
+                          numpy_result(theirs.count_intersections(few)))
+    lx, lref = mine.list_intersections(few), numpy_result(theirs.list_intersections(few))
     for k in lref:
         assert np.array_equal(lx[k], lref[k]) and lx[k].dtype == lref[k].dtype, k
     got = mine.cast_rays(np.zeros((0, 6), np.float32))
@@ -176,7 +177,8 @@ def test_meshes_and_tensors_are_accepted(meshes, rays):
     assert (rs.cast_rays(rays)["geometry_ids"] != raycode.INVALID_ID).any()
     # The Accel and Scene calls take tensors too (they were refused as "dtype object").
     scene = raycode.Scene.from_arrays(o3d.core.Tensor(meshes[0][0]), o3d.core.Tensor(meshes[0][1]))
-    hits = raycode.build(scene).trace(o3d.core.Tensor(np.zeros((3, 8), np.float32) + [0, 0, -5, 0, 0, 0, 1, np.inf]))
+    down = np.zeros((3, 8), np.float32) + [0, 0, -5, 0, 0, 0, 1, np.inf]
+    hits = raycode.build(scene).trace(o3d.core.Tensor(down))
     assert (hits["prim"] != raycode.MISS).all()
 
 
@@ -213,7 +215,8 @@ def test_bad_input(scenes, rays):
          "vertex_positions: expected shape \\(N, 3\\)"),
         (lambda: mine.add_triangles(np.zeros((4, 3)), np.zeros((1, 3), np.float32)),
          "integer dtype"),
-        (lambda: mine.add_triangles(np.zeros((4, 3)), [[0, 1, 4]]), "vertex index 4 is out of range"),
+        (lambda: mine.add_triangles(np.zeros((4, 3)), [[0, 1, 4]]),
+         "vertex index 4 is out of range"),
         (lambda: mine.add_triangles(np.zeros((4, 3)), [[0, 1, -1]]), "vertex index -1"),
         (lambda: mine.add_triangles([[0, 0, 0], [1, 0, np.nan], [0, 1, 0]], [[0, 1, 2]]),
          "vertex 1 is not finite"),

@@ -30,13 +30,15 @@ def points(meshes):
 
 def test_closest_points_match_open3d(meshes, scenes, points, record_property):
     mine, theirs = scenes
-    got, ref = mine.compute_closest_points(points), numpy_result(theirs.compute_closest_points(points))
+    got = mine.compute_closest_points(points)
+    ref = numpy_result(theirs.compute_closest_points(points))
     assert set(got) == set(ref) == {"points", "geometry_ids", "primitive_ids", "primitive_uvs",
                                     "primitive_normals"}
     for k in ref:
         assert got[k].dtype == ref[k].dtype and got[k].shape == ref[k].shape, k
     scale = float(np.abs(points).max())
-    same = (got["geometry_ids"] == ref["geometry_ids"]) & (got["primitive_ids"] == ref["primitive_ids"])
+    same = ((got["geometry_ids"] == ref["geometry_ids"])
+            & (got["primitive_ids"] == ref["primitive_ids"]))
     assert np.allclose(got["points"][same], ref["points"][same], rtol=0, atol=1e-6 * scale)
     # Elsewhere a tie within float rounding: the distance moves only to second order along the
     # surface near its minimum, so two triangles (or points 1e-4 apart on a shared edge) can be
@@ -116,7 +118,8 @@ def test_empty_scene_and_bad_points(scenes):
     assert (got["geometry_ids"] == raycode.INVALID_ID).all()
     assert (got["primitive_ids"] == raycode.INVALID_ID).all()
     assert np.isinf(got["points"]).all()
-    assert np.isinf(rs.compute_distance(pts)).all() and np.isinf(rs.compute_signed_distance(pts)).all()
+    assert np.isinf(rs.compute_distance(pts)).all()
+    assert np.isinf(rs.compute_signed_distance(pts)).all()
     assert (rs.compute_occupancy(pts) == 0).all()
     ref = numpy_result(O3DScene().compute_occupancy(pts))
     assert np.array_equal(rs.compute_occupancy(pts), ref)
