@@ -7,6 +7,7 @@ import pickle
 import numpy as np
 import pytest
 
+from module_support import shared_scene
 from raycasting_support import (O3DScene, both_scenes, closed_meshes, numpy_result, o3d,
                                 open_mesh, random_points, raycode)
 
@@ -170,3 +171,19 @@ def test_pickle_carries_the_built_bvh(meshes):
     copy = pickle.loads(pickle.dumps(rs))
     assert copy._accel is not None  # loaded, not rebuilt at the first query
     assert copy.accel.nodes == accel.nodes
+
+
+def test_bunny_signs_match_open3d(record_property):
+    # The scanned Bunny has holes (its base): an open mesh where the sign is Open3D's parity.
+    scene = raycode.Scene.load(shared_scene("stanford_bunny_bun_zipper.ply.gz"))
+    tris = scene.triangles.reshape(-1, 3)
+    mesh = [(tris, np.arange(len(tris), dtype=np.uint32).reshape(-1, 3))]
+    mine, theirs = both_scenes(mesh)
+    pts = random_points(mesh, 1500, seed=6)
+    sd = mine.compute_signed_distance(pts)
+    sd_ref = numpy_result(theirs.compute_signed_distance(pts))
+    extent = float(np.ptp(tris, axis=0).max())
+    away = np.abs(sd_ref) > AWAY * extent
+    assert np.array_equal(np.sign(sd[away]), np.sign(sd_ref[away]))
+    assert np.allclose(np.abs(sd), np.abs(sd_ref), rtol=1e-5, atol=1e-7 * extent)
+    record_property("bunny", {"points": len(pts), "inside": int((sd < 0).sum())})
