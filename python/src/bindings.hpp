@@ -18,6 +18,7 @@ namespace nb = nanobind;
 void bind_scene(nb::module_& m);
 void bind_accel(nb::module_& m);
 void bind_raygen(nb::module_& m);
+void bind_query(nb::module_& m);
 
 // A method id as the module's calls take it (not "auto"), else ValueError listing the ids
 // valid there: with traced, "auto" and the methods the CPU tracer runs (a GPU-only id is
