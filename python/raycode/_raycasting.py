@@ -248,20 +248,6 @@ class RaycastingScene:
     def _cast(self, accel: Accel, r6: np.ndarray, tnear: float, tfar: float, mode: str,
               method: str, nthreads: int, t: np.ndarray, geom: np.ndarray, prim: np.ndarray,
               uv: np.ndarray, normal: np.ndarray) -> None:
-        if not hasattr(_raycode, "cast_open3d_into"):  # STOPGAP until branch query's bindings
-            hits = accel._trace(_rays8(r6, tnear, tfar), method, mode, _threads(nthreads), False,
-                                1, validate=False)["hits"]
-            hit = hits["prim"] != np.uint32(MISS)
-            t[:] = hits["t"]
-            prim[:] = hits["prim"]
-            geom[:] = MISS
-            geom[hit] = self._geometry_of_prim[prim[hit]]
-            uv[:] = 0
-            uv[hit, 0], uv[hit, 1] = hits["u"][hit], hits["v"][hit]
-            normal[:] = 0
-            normal[hit] = self._face_normals[prim[hit]]
-            prim[hit] -= self._first_prim_of_geometry[geom[hit]]
-            return
         _raycode.cast_open3d_into(accel._core, r6, tnear, tfar, mode, str(method),
                                   _threads(nthreads), self._geometry_of_prim,
                                   self._first_prim_of_geometry, self._face_normals, t, geom,

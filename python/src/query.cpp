@@ -155,7 +155,7 @@ void cast_open3d_into(const Accel& a, const In<float, -1, 6>& rays6, float tnear
                       const Out<float, -1, 2>& out_uv, const Out<float, -1, 3>& out_normal) {
   TraceOptions o;
   o.method = method == kAutoMethodId ? choose_method(a, WideIsa::Auto).method
-                                     : value_errors([&] { return parse_method(method); });
+                                     : parse_python_method(method);
   o.mode = value_errors([&] { return parse_hit_mode(mode); });
   o.threads = thread_count(threads);
   check_method(a, o.method);
