@@ -197,7 +197,8 @@ class RaycastingScene:
         t = accel.scene.triangles
         n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
         with np.errstate(invalid="ignore", divide="ignore"):
-            # Open3D's normal: the unit (v1 - v0) x (v2 - v0) (Embree's Ng, normalised).
+            # Open3D's normal: the unit (v1 - v0) x (v2 - v0) (Embree's Ng, normalised); NaN for
+            # a degenerate triangle, as Open3D gives for the closest point on one.
             self._face_normals = (n / np.linalg.norm(n, axis=1, keepdims=True)).astype(np.float32)
         self._accel = accel
 
