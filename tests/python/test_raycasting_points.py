@@ -187,3 +187,32 @@ def test_bunny_signs_match_open3d(record_property):
     assert np.array_equal(np.sign(sd[away]), np.sign(sd_ref[away]))
     assert np.allclose(np.abs(sd), np.abs(sd_ref), rtol=1e-5, atol=1e-7 * extent)
     record_property("bunny", {"points": len(pts), "inside": int((sd < 0).sum())})
+
+
+def test_adversarial_meshes_match_open3d():
+    # One triangle, the same triangle twice (every hit and closest point a tie), a degenerate
+    # one (its normal is NaN in both), huge and tiny scales.
+    tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
+    line = np.array([[0, 0, 2], [1, 0, 2], [2, 0, 2]], np.float32)
+    one = np.array([[0, 1, 2]], np.uint32)
+    for scale in (1.0, 1e-4, 1e4):
+        mine, theirs = both_scenes([(tri * scale, one), (tri * scale, one), (line * scale, one)])
+        pts = random_points([(tri * scale, one)], 200, seed=7)
+        got, ref = mine.compute_closest_points(pts), numpy_result(theirs.compute_closest_points(pts))
+        assert np.allclose(got["points"], ref["points"], rtol=1e-5, atol=1e-7 * scale)
+        assert (got["geometry_ids"] <= 2).all()
+        assert np.allclose(mine.compute_distance(pts), numpy_result(theirs.compute_distance(pts)),
+                           rtol=1e-5, atol=1e-7 * scale)
+        on_line = mine.compute_closest_points(np.array([[0.5, 1, 2]], np.float32) * scale)
+        ref_line = numpy_result(theirs.compute_closest_points(np.array([[0.5, 1, 2]],
+                                                                       np.float32) * scale))
+        assert on_line["geometry_ids"][0] == ref_line["geometry_ids"][0] == 2
+        assert np.isnan(on_line["primitive_normals"]).all()
+        assert np.isnan(ref_line["primitive_normals"]).all()
+        rays = np.array([[0.2 * scale, 0.2 * scale, -scale, 0, 0, 1],
+                         [0.2 * scale, 0.2 * scale, scale, 0, 0, -1]], np.float32)
+        c, c_ref = mine.cast_rays(rays), numpy_result(theirs.cast_rays(rays))
+        assert np.allclose(c["t_hit"], c_ref["t_hit"], rtol=1e-4)
+        assert set(c["geometry_ids"]) <= {0, 1}
+        assert np.array_equal(mine.count_intersections(rays),
+                              numpy_result(theirs.count_intersections(rays)))
