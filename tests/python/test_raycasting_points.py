@@ -198,7 +198,8 @@ def test_adversarial_meshes_match_open3d():
     for scale in (1.0, 1e-4, 1e4):
         mine, theirs = both_scenes([(tri * scale, one), (tri * scale, one), (line * scale, one)])
         pts = random_points([(tri * scale, one)], 200, seed=7)
-        got, ref = mine.compute_closest_points(pts), numpy_result(theirs.compute_closest_points(pts))
+        got = mine.compute_closest_points(pts)
+        ref = numpy_result(theirs.compute_closest_points(pts))
         assert np.allclose(got["points"], ref["points"], rtol=1e-5, atol=1e-7 * scale)
         assert (got["geometry_ids"] <= 2).all()
         assert np.allclose(mine.compute_distance(pts), numpy_result(theirs.compute_distance(pts)),
