@@ -21,6 +21,11 @@ from ._scene import Scene
 #: Open3D's RaycastingScene.INVALID_ID: the geometry and primitive id of a miss.
 INVALID_ID = MISS
 
+# The layouts a scene is built with, by the methods that traverse them: auto's (cast_rays,
+# test_occlusions), bvh32 (closest-stack, and the all-hits queries where auto's is no wide
+# layout), raycode-geo (closest-trail). The closest-point auto picks between the last two.
+_LAYOUTS = ("auto", "stack-dist", "raycode-geo")
+
 # The pickled state's layout; __setstate__ refuses any other.
 _STATE_VERSION = 1
 
@@ -187,7 +192,7 @@ class RaycastingScene:
         else:
             vertices, faces = np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64)
         scene = Scene.from_arrays(vertices, faces, name="RaycastingScene")
-        self._set_tables(build(scene, threads=self._build_threads), counts)
+        self._set_tables(build(scene, threads=self._build_threads, methods=_LAYOUTS), counts)
 
     def _set_tables(self, accel: Accel, counts: np.ndarray) -> None:
         """The per-triangle and per-geometry tables the queries map raycode's scene triangle
