@@ -254,7 +254,10 @@ class RaycastingScene:
     def _cast(self, accel: Accel, r6: np.ndarray, tnear: float, tfar: float, mode: str,
               method: str, nthreads: int, t: np.ndarray, geom: np.ndarray, prim: np.ndarray,
               uv: np.ndarray, normal: np.ndarray) -> None:
-        _raycode.cast_open3d_into(accel._core, r6, tnear, tfar, mode, str(method),
+        method = str(method)
+        if method != "auto":
+            method = accel.prepare(method)  # a layout _LAYOUTS left out is made on first use
+        _raycode.cast_open3d_into(accel._core, r6, tnear, tfar, mode, method,
                                   _threads(nthreads), self._geometry_of_prim,
                                   self._first_prim_of_geometry, self._face_normals, t, geom,
                                   prim, uv, normal)

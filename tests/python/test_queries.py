@@ -17,7 +17,7 @@ def rc():
 @pytest.fixture(scope="module")
 def small(rc):
     scene = rc.Scene.load("proc:spheres:300")
-    accel = rc.build(scene, "sbvh")
+    accel = rc.build(scene, "sbvh", methods=["auto", "stack-dist", "raycode-geo"])
     return scene, accel, np.asarray(scene.triangles, np.float64)  # (F, 3, 3)
 
 
