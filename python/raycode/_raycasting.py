@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import functools
 import numbers
-import pickle
 import threading
 from typing import Any
 
@@ -393,16 +392,15 @@ class RaycastingScene:
 
     # --- pickling -----------------------------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
-        state: dict[str, Any] = {"version": _STATE_VERSION, "nthreads": self._build_threads,
-                                 "vertices": self._vertices, "triangles": self._triangles,
-                                 "accel": None}
-        if self._accel is not None:
-            try:
-                # The built BVH goes along where raycode.Accel pickles, so that loading does
-                # not rebuild it; else the meshes alone, rebuilt at the first query.
-                state["accel"] = pickle.dumps(self._accel, protocol=pickle.HIGHEST_PROTOCOL)
-            except (TypeError, pickle.PicklingError):
-                pass
+        state: dict[str, Any] = {"version": _STATE_VERSION, "nthreads": self._build_threads}
+        if self._accel is None:  # not built yet: the meshes, built at the first query
+            state.update(vertices=self._vertices, triangles=self._triangles)
+            return state
+        # Built: the accel, whose pickle holds the tree, the layouts and the scene's vertices and
+        # faces (the meshes concatenated), so that loading rebuilds nothing; the meshes are cut
+        # out of the scene again by their sizes.
+        state.update(accel=self._accel, vertex_counts=[len(v) for v in self._vertices],
+                     triangle_counts=[len(f) for f in self._triangles])
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -411,11 +409,20 @@ class RaycastingScene:
             raise ValueError(f"RaycastingScene: a pickle of format version {found}, "
                              f"this raycode reads version {_STATE_VERSION}")
         self.__init__(state["nthreads"])
-        self._vertices = list(state["vertices"])
-        self._triangles = list(state["triangles"])
-        if state["accel"] is not None:
-            accel = pickle.loads(state["accel"])
-            self._set_tables(accel, np.array([len(f) for f in self._triangles], dtype=np.int64))
+        if "accel" not in state:
+            self._vertices = list(state["vertices"])
+            self._triangles = list(state["triangles"])
+            return
+        accel = state["accel"]
+        vertex_ends = np.cumsum(state["vertex_counts"], dtype=np.int64)
+        triangle_ends = np.cumsum(state["triangle_counts"], dtype=np.int64)
+        vertices, faces = accel.scene.vertices, accel.scene.faces
+        for g in range(len(vertex_ends)):
+            v0 = vertex_ends[g - 1] if g else 0
+            t0 = triangle_ends[g - 1] if g else 0
+            self._vertices.append(np.array(vertices[v0:vertex_ends[g]]))
+            self._triangles.append(faces[t0:triangle_ends[g]] - v0)
+        self._set_tables(accel, np.asarray(state["triangle_counts"], dtype=np.int64))
 
     def __repr__(self) -> str:
         return (f"raycode.RaycastingScene({self.geometry_count} geometries, "

@@ -161,16 +161,22 @@ def test_pickle_keeps_meshes_ids_and_answers(meshes, points):
 def test_pickle_carries_the_built_bvh(meshes):
     rs = raycode.RaycastingScene()
     rs.add_triangles(*meshes[0])
+    rs.add_triangles(np.zeros((2, 3), np.float32), np.zeros((0, 3), np.uint32))  # no triangles
+    rs.add_triangles(*meshes[1])
     accel = rs.accel
-    try:
-        pickle.dumps(accel)
-    except (TypeError, pickle.PicklingError):
-        pytest.skip("raycode.Accel does not pickle yet (branch pickle)")
     state = rs.__getstate__()
-    assert state["accel"] is not None
+    assert state["accel"] is accel and "vertices" not in state  # the scene travels once
     copy = pickle.loads(pickle.dumps(rs))
     assert copy._accel is not None  # loaded, not rebuilt at the first query
     assert copy.accel.nodes == accel.nodes
+    for mine, theirs in zip(copy._vertices + copy._triangles, rs._vertices + rs._triangles):
+        assert mine.dtype == theirs.dtype and np.array_equal(mine, theirs)
+    # A mesh added after loading joins the others as it would have before.
+    copy.add_triangles(*meshes[2])
+    rs.add_triangles(*meshes[2])
+    rays = np.array([[-2.5, 0, -5, 0, 0, 1], [3.2, 1.0, -5, 0, 0, 1]], np.float32)
+    assert list(copy.cast_rays(rays)["geometry_ids"]) == list(rs.cast_rays(rays)["geometry_ids"])
+    assert list(copy.cast_rays(rays)["geometry_ids"]) == [3, 2]
 
 
 def test_bunny_signs_match_open3d(record_property):
