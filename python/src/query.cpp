@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <shared_mutex>
 #include <span>
 #include <string>
 #include <tuple>
@@ -34,17 +35,19 @@ static_assert(sizeof(Vec3f) == 3 * sizeof(float) && sizeof(Ray) == 8 * sizeof(fl
 
 // Chunks as trace_into's: the first of kChunk items, each later one as many as the last did in
 // kChunkSeconds (at most 8× a step, never below kChunk). body(first, count) runs without the
-// GIL; Ctrl-C between chunks raises KeyboardInterrupt.
+// GIL and with the accel's layouts read-locked (Accel.prepare may add one meanwhile); Ctrl-C
+// between chunks raises KeyboardInterrupt.
 constexpr size_t kChunk = size_t(1) << 16;
 constexpr double kChunkSeconds = 0.25;
 template <class Body>
-void in_chunks(size_t n, Body&& body) {
+void in_chunks(const Accel& a, size_t n, Body&& body) {
   size_t chunk = kChunk;
   for (size_t first = 0; first < n;) {
     const size_t count = std::min(chunk, n - first);
     const auto t0 = std::chrono::steady_clock::now();
     {
       nb::gil_scoped_release unlocked;
+      std::shared_lock read(layouts_mutex(a));
       body(first, count);
     }
     if (PyErr_CheckSignals() != 0) throw nb::python_error();
@@ -79,9 +82,13 @@ void closest_points_into(const Accel& a, const In<float, -1, 3>& points,
                          const Out<float, -1, 2>& out_uv, const std::string& method,
                          uint64_t threads) {
   ClosestOptions o;
-  o.method = value_errors([&] { return parse_closest_method_or_auto(a, method); });
   o.threads = thread_count(threads);
-  check_closest_method(a, o.method);
+  {
+    nb::gil_scoped_release unlocked;
+    std::shared_lock read(layouts_mutex(a));
+    o.method = value_errors([&] { return parse_closest_method_or_auto(a, method); });
+    check_closest_method(a, o.method);
+  }
   const size_t n = points.shape(0);
   same_rows("closest_points", n, {out_points.shape(0), out_prim.shape(0), out_uv.shape(0)});
   const std::span<const Vec3f> all(reinterpret_cast<const Vec3f*>(points.data()), n);
@@ -93,7 +100,7 @@ void closest_points_into(const Accel& a, const In<float, -1, 3>& points,
   uint32_t* oprim = out_prim.data();
   float* ouv = out_uv.data();
   std::vector<ClosestPoint> piece;
-  in_chunks(n, [&](size_t first, size_t count) {
+  in_chunks(a, n, [&](size_t first, size_t count) {
     piece.resize(count);
     closest_points(a, all.subspan(first, count), piece, o);
     for (size_t i = 0; i < count; ++i) {
@@ -108,8 +115,10 @@ void closest_points_into(const Accel& a, const In<float, -1, 3>& points,
 
 HitsOptions hits_options(const Accel& a, uint64_t threads) {
   HitsOptions o;
-  o.method = choose_hits_method(a);
   o.threads = thread_count(threads);
+  nb::gil_scoped_release unlocked;
+  std::shared_lock read(layouts_mutex(a));
+  o.method = choose_hits_method(a);
   return o;
 }
 
@@ -120,7 +129,7 @@ void count_hits_into(const Accel& a, const In<float, -1, 8>& rays, const Out<uin
   same_rows("count_hits", n, {out.shape(0)});
   const std::span<const Ray> all(reinterpret_cast<const Ray*>(rays.data()), n);
   const std::span<uint32_t> counts(out.data(), n);
-  in_chunks(n, [&](size_t first, size_t count) {
+  in_chunks(a, n, [&](size_t first, size_t count) {
     count_hits(a, all.subspan(first, count), counts.subspan(first, count), o);
   });
 }
@@ -132,7 +141,7 @@ std::tuple<Owned<uint32_t>, Owned<uint32_t>, Owned<float>, Owned<float>, Owned<f
   const std::span<const Ray> all(reinterpret_cast<const Ray*>(rays.data()), n);
   std::vector<uint32_t> counts(n), prim;
   std::vector<float> t, u, v;
-  in_chunks(n, [&](size_t first, size_t count) {
+  in_chunks(a, n, [&](size_t first, size_t count) {
     const HitList l = list_hits(a, all.subspan(first, count), o);
     std::copy(l.counts.begin(), l.counts.end(), counts.begin() + first);
     for (const Hit& h : l.hits) {
@@ -154,11 +163,15 @@ void cast_open3d_into(const Accel& a, const In<float, -1, 6>& rays6, float tnear
                       const Out<uint32_t, -1>& out_geom, const Out<uint32_t, -1>& out_prim,
                       const Out<float, -1, 2>& out_uv, const Out<float, -1, 3>& out_normal) {
   TraceOptions o;
-  o.method = method == kAutoMethodId ? choose_method(a, WideIsa::Auto).method
-                                     : value_errors([&] { return parse_method(method); });
   o.mode = value_errors([&] { return parse_hit_mode(mode); });
   o.threads = thread_count(threads);
-  check_method(a, o.method);
+  o.method = method == kAutoMethodId ? Method{} : parse_python_method(method);
+  {
+    nb::gil_scoped_release unlocked;
+    std::shared_lock read(layouts_mutex(a));
+    if (method == kAutoMethodId) o.method = choose_method(a, WideIsa::Auto).method;
+    check_method(a, o.method);
+  }
   const size_t n = rays6.shape(0), f = a.triangle_count;
   same_rows(
       "cast_rays", n,
@@ -175,7 +188,7 @@ void cast_open3d_into(const Accel& a, const In<float, -1, 6>& rays6, float tnear
   const float* normals = face_normals.data();
   std::vector<Ray> rays;
   std::vector<Hit> hits;
-  in_chunks(n, [&](size_t first, size_t count) {
+  in_chunks(a, n, [&](size_t first, size_t count) {
     rays.resize(count);
     hits.resize(count);
     for (size_t i = 0; i < count; ++i) {
