@@ -1,8 +1,10 @@
-"""python -m raycode.bench {cli,python,show} ... (docs/bench.md).
+"""python -m raycode.bench {cli,python,peers,show,cost} ... (docs/bench.md).
 
   cli     `raycode bench` in interleaved rounds over scenes × builders × ISAs, optionally two
           binaries (--against OLD_BIN); writes run.json and prints the ratio tables
   python  the Python module against Open3D and trimesh (+ embreex) in one process, in rounds
+  peers   raycode's Open3D-style calls (rays, hit counts, all hits, closest points, distances)
+          against Open3D, embreex, fcpw, warp-lang (CPU) and Mitsuba (llvm), in rounds
   show    the tables of a saved run.json
   cost    the cost model of docs/wide.md fitted to a saved cli run.json
 """
@@ -28,7 +30,7 @@ def _common(p: argparse.ArgumentParser, name: str) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    from . import _cli, _python
+    from . import _cli, _peers, _python
     ap = argparse.ArgumentParser(prog="python -m raycode.bench", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="mode", required=True)
@@ -38,6 +40,9 @@ def parser() -> argparse.ArgumentParser:
     py = sub.add_parser("python", help="time the Python module against its peers")
     _common(py, "python")
     _python.add_arguments(py)
+    peers = sub.add_parser("peers", help="raycode's Open3D-style calls against the peers")
+    _common(peers, "peers")
+    _peers.add_arguments(peers)
     show = sub.add_parser("show", help="print the tables of a saved run")
     show.add_argument("run", type=Path)
     show.add_argument("--baseline", help="compare the methods with this one instead")
@@ -61,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("--rounds must be at least 1")
     if args.mode == "cli":
         from ._cli import main as run_mode
+    elif args.mode == "peers":
+        from ._peers import main as run_mode
     else:
         from ._python import main as run_mode
     run = run_mode(args)

@@ -184,4 +184,7 @@ def header(run: dict) -> str:
 
 
 def tables(run: dict, baseline: str | None = None) -> str:
+    if run["mode"] == "peers":
+        from ._peer_tables import peer_tables
+        return header(run) + peer_tables(run)
     return header(run) + method_tables(run, baseline) + embree_table(run) + compare_tables(run)
