@@ -152,22 +152,34 @@ def compare(call: str, ans, ref, points: np.ndarray, diag: float) -> dict:
     return out
 
 
+def _warm_up(tool: Tool, call: str, key: str, threads: int, failed: dict):
+    """The tool's answer to the call, or None when the call fails (then it is dropped from the
+    tool and the reason kept in `failed`: a call a module names but cannot run yet, say)."""
+    t = threads if tool.threading != "single" else 1
+    try:
+        with contextlib.redirect_stdout(sys.stderr):  # a peer's banners off the table
+            return tool.answer(call, tool.run(call, key, t))
+    except Exception as e:
+        failed[f"{tool.name} {call}"] = f"{type(e).__name__}: {e}"
+        print(f"peers: {tool.name} {call} left out ({failed[f'{tool.name} {call}']})",
+              file=sys.stderr)
+        del tool.calls[call]
+        return None
+
+
 def check_answers(tools: dict[str, Tool], inputs: Inputs, calls: list[str], threads: int,
-                  scene_label: str, diag: float) -> list[dict]:
+                  scene_label: str, diag: float, failed: dict) -> list[dict]:
     """The warm-up: every call of every tool once, its answer against the reference tool's."""
     rows = []
     for call in calls:
         sets = ["points"] if call in POINT_CALLS else list(inputs.rays)
-        having = [pid for pid in tools if call in tools[pid].calls]
-        if not having:
-            continue
-        ref = "open3d" if "open3d" in having else RAYCODE if RAYCODE in having else having[0]
         for key in sets:
-            answers = {}
-            for pid in having:
-                t = threads if tools[pid].threading != "single" else 1
-                with contextlib.redirect_stdout(sys.stderr):  # a peer's banners off the table
-                    answers[pid] = tools[pid].answer(call, tools[pid].run(call, key, t))
+            answers = {pid: _warm_up(tool, call, key, threads, failed)
+                       for pid, tool in tools.items() if call in tool.calls}
+            having = [pid for pid, a in answers.items() if a is not None]
+            if not having:
+                continue
+            ref = "open3d" if "open3d" in having else RAYCODE if RAYCODE in having else having[0]
             for pid in having:
                 row = {"scene": scene_label, "call": call, "set": key, "tool": pid,
                        "method": tools[pid].name, "reference": ref,
@@ -233,7 +245,7 @@ def main(args) -> dict:
     settings.update(threads=threads, scenes=scenes, calls=calls, baseline=RAYCODE)
     ext_dir = Path(raycode._raycode.__file__).resolve().parent
     run = _record.new_run("peers", args.name, settings, args.commit or _record.git_commit(ext_dir))
-    run.update(tools={}, left_out={}, agreement=[], inputs={})
+    run.update(tools={}, left_out={}, failed_calls={}, agreement=[], inputs={})
     rng = np.random.default_rng(args.seed)
     series = Series()
     for spec in scenes:
@@ -243,14 +255,16 @@ def main(args) -> dict:
         peers, left_out = make_peers(inputs, [t for t in args.tools.split(",") if t])
         tools.update(peers)
         run["left_out"][spec] = left_out
-        for pid, tool in tools.items():
-            run["tools"][pid] = {"method": tool.name, "threading": tool.threading,
-                                 "calls": list(tool.calls), "note": tool.note}
         run["inputs"][spec] = {"triangles": scene.triangle_count,
                                "vertices": len(inputs.vertices), "points": len(inputs.points),
                                **{f"rays_{k}": len(r) for k, r in inputs.rays.items()}}
         diag = float(np.linalg.norm(np.subtract(*scene.bounds.astype(np.float64))))
-        run["agreement"] += check_answers(tools, inputs, calls, max(threads), spec, diag)
+        run["failed_calls"][spec] = {}
+        run["agreement"] += check_answers(tools, inputs, calls, max(threads), spec, diag,
+                                          run["failed_calls"][spec])
+        for pid, tool in tools.items():
+            run["tools"][pid] = {"method": tool.name, "threading": tool.threading,
+                                 "calls": list(tool.calls), "note": tool.note}
         cfgs = configs(tools, inputs, calls, threads)
         for r in range(args.rounds):
             if len(run["rounds"]) <= r:
