@@ -39,9 +39,9 @@ BIN = os.environ.get("RAYCODE_BIN")
 SOURCE_ENV = {**os.environ, "PYTHONPATH": str(ROOT / "python")}
 
 
-def driver(*args, env=SOURCE_ENV):
+def driver(*args, env=SOURCE_ENV, timeout=120):
     done = subprocess.run([sys.executable, "-m", "raycode.bench", *args], capture_output=True,
-                          text=True, env=env, timeout=120)
+                          text=True, env=env, timeout=timeout)
     assert done.returncode == 0, done.stdout + done.stderr
     return done.stdout
 

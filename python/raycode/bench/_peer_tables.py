@@ -97,6 +97,10 @@ def _tools_table(run: dict) -> list[str]:
     gone = {(pid, why) for per_scene in run["left_out"].values() for pid, why in per_scene.items()}
     for pid, why in sorted(gone):
         out.append(f"| {pid} | left out | - | - | {why} |")
+    failed = {(k, why) for per_scene in run.get("failed_calls", {}).values()
+              for k, why in per_scene.items()}
+    for what, why in sorted(failed):
+        out.append(f"| - | {what}: left out | - | - | {why} |")
     return out
 
 
