@@ -16,6 +16,8 @@ def _ratio_tables(run: dict) -> list[str]:
     overhead = {(o["scene"], o["call"], o["set"], o["threads"]): o for o in run["overhead"]}
     ours = [s for s in run["series"] if s["tool"] == RAYCODE]
     rounds = len(run["rounds"])
+    differ = {(a["scene"], a["call"], a["set"], a["tool"]) for a in run["agreement"]
+              if not a["agrees"]}
     for scene in values(ours, "scene"):
         tri = run["inputs"][scene]["triangles"]
         for threads in values(ours, "threads"):
@@ -32,12 +34,16 @@ def _ratio_tables(run: dict) -> list[str]:
             for s in rows:
                 k = (scene, s["call"], s["set"], threads)
                 line = [s["call"], s["set"], f"{s['rays'] / s['median_s'] * 1e-6:.3f}"]
-                line += [cell(_Ratio(ratios[k + (p,)])) if k + (p,) in ratios else "-"
-                         for p in shown]
+                line += [(cell(_Ratio(ratios[k + (p,)]))
+                          + (" †" if (scene, s["call"], s["set"], p) in differ else ""))
+                         if k + (p,) in ratios else "-" for p in shown]
                 o = overhead.get(k)
                 line.append(f"{o['overhead_pct']:.1f} [{o['lo_pct']:.1f}, {o['hi_pct']:.1f}]"
                             if o else "-")
                 out.append("| " + " | ".join(line) + " |")
+    if differ:
+        out.append("\n† the peer's answers differ from the reference's beyond the limit (see the "
+                   "answers table): that ratio compares different work.")
     return out
 
 

@@ -282,7 +282,8 @@ def mitsuba_tool(inputs: Inputs) -> Tool | str:
     params.update()
     scene = mi.load_dict({"type": "scene", "mesh": mesh})
     tool = Tool(f"mitsuba {mi.__version__} {mi.variant()}", "threads",
-                note="threads by drjit.set_thread_count; the results evaluated in the timed call")
+                note="threads by drjit.set_thread_count; the results evaluated and waited for "
+                "(drjit.sync_thread) in the timed call")
     for k, r in inputs.rays.items():
         ray = mi.Ray3f(o=mi.Point3f(*(np.ascontiguousarray(r[:, i]) for i in range(3))),
                        d=mi.Vector3f(*(np.ascontiguousarray(r[:, i]) for i in range(3, 6))))
@@ -293,12 +294,14 @@ def mitsuba_tool(inputs: Inputs) -> Tool | str:
         dr.set_thread_count(t)
         si = scene.ray_intersect(ray)
         dr.eval(si.t, si.prim_index, si.n)
+        dr.sync_thread()  # the LLVM backend runs kernels asynchronously: wait for the results
         return si
 
     def occluded(ray, t):
         dr.set_thread_count(t)
         hit = scene.ray_test(ray)
         dr.eval(hit)
+        dr.sync_thread()
         return hit
 
     tool.calls["cast_rays"] = (cast, lambda si: (np.isfinite(np.array(si.t)),
