@@ -47,6 +47,7 @@ class Tool:
     #: per ray set or "points": the tool's own copy of the inputs
     prepared: dict[str, Any] = field(default_factory=dict)
     note: str = ""
+    accel: Any = None  # raycode's rows: the raycode.Accel the calls trace
 
     def run(self, call: str, inputs_key: str, threads: int) -> Any:
         fn = self.calls[call][0]
@@ -124,22 +125,27 @@ def raycode_tool(raycode: Any, inputs: Inputs) -> Tool:
     if cls is not None:
         rs = cls()
         rs.add_triangles(inputs.vertices, inputs.faces.astype(np.uint32))
-        return open3d_style("raycode RaycastingScene", rs, inputs, np.ascontiguousarray,
+        tool = open3d_style("raycode RaycastingScene", rs, inputs, np.ascontiguousarray,
                             lambda c: hasattr(rs, c))
-    accel = raycode.build(raycode.Scene.from_arrays(inputs.vertices, inputs.faces),
-                          methods=["auto"])
+        tool.accel = getattr(rs, "accel", None)  # its BVH, for the C++ call's rows
+        return tool
+    accel = raycode.build(raycode.Scene.from_arrays(inputs.vertices, inputs.faces))
     tool = open3d_style("raycode Accel", accel, inputs, np.ascontiguousarray,
                         lambda c: c in ("cast_rays", "test_occlusions"))
     tool.note = "raycode.RaycastingScene is not in this module: Accel's Open3D-style calls"
+    tool.accel = accel
     return tool
 
 
-def raycode_core_tool(raycode: Any, inputs: Inputs) -> Tool:
+def raycode_core_tool(raycode: Any, inputs: Inputs, accel: Any = None) -> Tool:
     """The bindings under the Python calls, on arrays packed before timing: the C++ call whose time
-    the Python call's overhead is measured against. One pass each, outputs preallocated."""
+    the Python call's overhead is measured against. One pass each, outputs preallocated. accel:
+    the raycode.Accel the Python calls trace (the same BVH and layouts, so "auto" is the same
+    method); else one built here as raycode.build builds by default."""
     core = raycode._raycode
-    accel = raycode.build(raycode.Scene.from_arrays(inputs.vertices, inputs.faces),
-                           methods=["auto"])._core
+    if accel is None:
+        accel = raycode.build(raycode.Scene.from_arrays(inputs.vertices, inputs.faces))
+    accel = accel._core
     tool = Tool("raycode C++ call", "threads")
     n_faces = len(inputs.faces)
     o3d_into = getattr(core, "cast_open3d_into", None)
@@ -192,6 +198,9 @@ def raycode_core_tool(raycode: Any, inputs: Inputs) -> Tool:
             core.closest_points_into(accel, a["p"], a["out"], a["prim"], a["uv"], "auto", t)
             return a
         tool.calls["compute_closest_points"] = (closest, lambda a: a["out"].copy())
+        # The binding under compute_distance too: the distance is the Python call's own work.
+        tool.calls["compute_distance"] = (
+            closest, lambda a: np.linalg.norm(a["out"] - a["p"], axis=1).astype(np.float32))
     return tool
 
 

@@ -251,7 +251,8 @@ def main(args) -> dict:
     for spec in scenes:
         print(f"peers: {spec}", file=sys.stderr, flush=True)
         scene, inputs = scene_inputs(raycode, spec, args, rng)
-        tools = {RAYCODE: raycode_tool(raycode, inputs), CORE: raycode_core_tool(raycode, inputs)}
+        ours = raycode_tool(raycode, inputs)
+        tools = {RAYCODE: ours, CORE: raycode_core_tool(raycode, inputs, ours.accel)}
         peers, left_out = make_peers(inputs, [t for t in args.tools.split(",") if t])
         tools.update(peers)
         run["left_out"][spec] = left_out
