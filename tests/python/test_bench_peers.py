@@ -40,16 +40,22 @@ def test_run_json_has_raw_times_medians_ratios_and_overhead(run):
         assert len(s["seconds"]) == 1 and s["seconds"][0] > 0
         assert s["median_s"] == s["seconds"][0]
         assert s["call"] in CALLS and s["kind"] == f"{s['call']} {s['set']}"
-        assert s["rays"] == (200 if s["set"] == "points" else run["inputs"][s["scene"]][f"rays_{s['set']}"])
+        sizes = run["inputs"][s["scene"]]
+        assert s["rays"] == (200 if s["set"] == "points" else sizes[f"rays_{s['set']}"])
         assert s["threads"] == 1 or run["tools"][s["tool"]]["threading"] != "single"
     ours = {(s["kind"], s["threads"]) for s in run["series"] if s["tool"] == "raycode"}
-    assert {("cast_rays primary", 1), ("cast_rays diffuse", 2), ("test_occlusions primary", 2)} <= ours
+    assert {("cast_rays primary", 1), ("cast_rays diffuse", 2),
+            ("test_occlusions primary", 2)} <= ours
     for r in run["ratios"]:
         assert r["lo"] <= r["ratio"] <= r["hi"] and r["pairs"] == 1
         assert np.isclose(r["ratio"], r["peer_median_s"] / r["raycode_median_s"])
     assert {(o["call"], o["set"], o["threads"]) for o in run["overhead"]} >= {
         ("cast_rays", "primary", 1), ("test_occlusions", "diffuse", 2)}
     assert "raycode × peer [95%]" in printed and "million queries/s" in printed
+    # Every call of every tool ran: raycode.RaycastingScene has all seven (a call that raises in
+    # the warm-up would be left out and named here).
+    assert all(not failed for failed in run["failed_calls"].values()), run["failed_calls"]
+    assert set(run["tools"]["raycode"]["calls"]) == set(CALLS)
 
 
 def test_every_installed_peer_runs(run):

@@ -74,7 +74,8 @@ class _Ratio:
     """A ratio row of run["ratios"] as tables.cell reads it."""
 
     def __init__(self, row: dict) -> None:
-        self.ratio, self.lo, self.hi, self.verdict = row["ratio"], row["lo"], row["hi"], row["verdict"]
+        self.ratio, self.lo, self.hi = row["ratio"], row["lo"], row["hi"]
+        self.verdict = row["verdict"]
 
 
 def _agreement_table(run: dict) -> list[str]:

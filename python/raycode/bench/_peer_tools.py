@@ -43,7 +43,9 @@ class Inputs:
 class Tool:
     name: str  # the row label: tool, version and the call family
     threading: str  # "threads", "pinned" or "single"
-    calls: dict[str, tuple[Callable[[Any, int], Any], Callable[[Any], Any]]] = field(default_factory=dict)
+    #: call -> (run it on prepared inputs at a thread count, its result -> the common answer)
+    calls: dict[str, tuple[Callable[[Any, int], Any], Callable[[Any], Any]]] = field(
+        default_factory=dict)
     #: per ray set or "points": the tool's own copy of the inputs
     prepared: dict[str, Any] = field(default_factory=dict)
     note: str = ""
@@ -114,7 +116,8 @@ def open3d_style(name: str, scene: Any, inputs: Inputs, to_array: Callable[[np.n
 def open3d_tool(inputs: Inputs) -> Tool:
     import open3d as o3d
     rs = o3d.t.geometry.RaycastingScene()
-    rs.add_triangles(o3d.core.Tensor(inputs.vertices), o3d.core.Tensor(inputs.faces.astype(np.uint32)))
+    rs.add_triangles(o3d.core.Tensor(inputs.vertices),
+                     o3d.core.Tensor(inputs.faces.astype(np.uint32)))
     return open3d_style(f"open3d {o3d.__version__}", rs, inputs, o3d.core.Tensor, lambda c: True)
 
 
@@ -226,7 +229,8 @@ def embreex_tool(inputs: Inputs) -> Tool | str:
                      for k, r in inputs.rays.items()}
     ray = mesh.ray
     tool.calls["cast_rays"] = (lambda a, t: ray.intersects_first(*a), lambda r: (r >= 0, None))
-    tool.calls["test_occlusions"] = (lambda a, t: ray.intersects_any(*a), lambda r: np.asarray(r, bool))
+    tool.calls["test_occlusions"] = (lambda a, t: ray.intersects_any(*a),
+                                     lambda r: np.asarray(r, bool))
     tool.calls["list_intersections"] = (
         lambda a, t: (len(a[0]), ray.intersects_location(*a, multiple_hits=True)),
         lambda r: np.bincount(r[1][1], minlength=r[0]).astype(np.int64))
@@ -272,8 +276,8 @@ def fcpw_tool(inputs: Inputs) -> Tool:
     tool.calls["compute_closest_points"] = (
         closest, lambda out: np.array([i.p for i in out], np.float32).reshape(-1, 3))
     # fcpw's distance is a field of the same closest-point call.
-    tool.calls["compute_distance"] = (
-        closest, lambda out: np.fromiter((i.d for i in out), np.float64, len(out)).astype(np.float32))
+    distance = lambda out: np.fromiter((i.d for i in out), np.float64, len(out))
+    tool.calls["compute_distance"] = (closest, lambda out: distance(out).astype(np.float32))
     return tool
 
 

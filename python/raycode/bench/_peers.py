@@ -26,7 +26,7 @@ import numpy as np
 
 from .._ratio import paired_ratio
 from . import _record
-from ._peer_tools import CALLS, PEERS, POINT_CALLS, RAY_CALLS, Inputs, Tool, make_peers
+from ._peer_tools import CALLS, PEERS, POINT_CALLS, Inputs, Tool, make_peers
 from ._record import Series, rotated
 
 #: The scenes of a run without --scene: the three benchmark scenes of shared/scenes and one
