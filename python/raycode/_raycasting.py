@@ -21,6 +21,11 @@ from ._scene import Scene
 #: Open3D's RaycastingScene.INVALID_ID: the geometry and primitive id of a miss.
 INVALID_ID = MISS
 
+# The layouts a scene is built with, by the methods that traverse them: auto's (cast_rays,
+# test_occlusions), bvh32 (closest-stack, and the all-hits queries where auto's is no wide
+# layout), raycode-geo (closest-trail). The closest-point auto picks between the last two.
+_LAYOUTS = ("auto", "stack-dist", "raycode-geo")
+
 # The pickled state's layout; __setstate__ refuses any other.
 _STATE_VERSION = 1
 
@@ -187,7 +192,7 @@ class RaycastingScene:
         else:
             vertices, faces = np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64)
         scene = Scene.from_arrays(vertices, faces, name="RaycastingScene")
-        self._set_tables(build(scene, threads=self._build_threads), counts)
+        self._set_tables(build(scene, threads=self._build_threads, methods=_LAYOUTS), counts)
 
     def _set_tables(self, accel: Accel, counts: np.ndarray) -> None:
         """The per-triangle and per-geometry tables the queries map raycode's scene triangle
@@ -197,7 +202,8 @@ class RaycastingScene:
         t = accel.scene.triangles
         n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
         with np.errstate(invalid="ignore", divide="ignore"):
-            # Open3D's normal: the unit (v1 - v0) x (v2 - v0) (Embree's Ng, normalised).
+            # Open3D's normal: the unit (v1 - v0) x (v2 - v0) (Embree's Ng, normalised); NaN for
+            # a degenerate triangle, as Open3D gives for the closest point on one.
             self._face_normals = (n / np.linalg.norm(n, axis=1, keepdims=True)).astype(np.float32)
         self._accel = accel
 
@@ -248,20 +254,6 @@ class RaycastingScene:
     def _cast(self, accel: Accel, r6: np.ndarray, tnear: float, tfar: float, mode: str,
               method: str, nthreads: int, t: np.ndarray, geom: np.ndarray, prim: np.ndarray,
               uv: np.ndarray, normal: np.ndarray) -> None:
-        if not hasattr(_raycode, "cast_open3d_into"):  # STOPGAP until branch query's bindings
-            hits = accel._trace(_rays8(r6, tnear, tfar), method, mode, _threads(nthreads), False,
-                                1, validate=False)["hits"]
-            hit = hits["prim"] != np.uint32(MISS)
-            t[:] = hits["t"]
-            prim[:] = hits["prim"]
-            geom[:] = MISS
-            geom[hit] = self._geometry_of_prim[prim[hit]]
-            uv[:] = 0
-            uv[hit, 0], uv[hit, 1] = hits["u"][hit], hits["v"][hit]
-            normal[:] = 0
-            normal[hit] = self._face_normals[prim[hit]]
-            prim[hit] -= self._first_prim_of_geometry[geom[hit]]
-            return
         _raycode.cast_open3d_into(accel._core, r6, tnear, tfar, mode, str(method),
                                   _threads(nthreads), self._geometry_of_prim,
                                   self._first_prim_of_geometry, self._face_normals, t, geom,
