@@ -247,19 +247,30 @@ def fcpw_tool(inputs: Inputs) -> Tool:
     version = _version("fcpw")
     tool = Tool(f"fcpw {version}", "pinned",
                 note="no thread knob (each batch call starts hardware_concurrency threads): the "
-                "1-thread rows pin it to one core; its interaction lists are read after timing")
-    lengths = {}
+                "1-thread rows pin it to one core; its interaction lists are read after timing; "
+                "test_occlusions is has_line_of_sight to a point beyond the mesh")
+    lo, hi = inputs.vertices.min(axis=0), inputs.vertices.max(axis=0)
+    centre, diag = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
     for k, r in inputs.rays.items():
-        tool.prepared[k] = (np.asfortranarray(r[:, 0:3]), np.asfortranarray(r[:, 3:6]),
-                            np.full(len(r), np.inf, np.float32))
-        lengths[id(tool.prepared[k][1])] = np.linalg.norm(r[:, 3:6], axis=1)
+        o, d = r[:, 0:3], r[:, 3:6]
+        length = np.linalg.norm(d, axis=1)
+        # A ray to infinity as a segment that ends beyond the mesh, for has_line_of_sight.
+        far = (np.linalg.norm(o - centre, axis=1) + 2 * diag)[:, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            end = (o + d / length[:, None] * far).astype(np.float32)
+        tool.prepared[k] = {"o": np.asfortranarray(o), "d": np.asfortranarray(d),
+                            "bounds": np.full(len(r), np.inf, np.float32), "length": length,
+                            # its numpy overload of has_line_of_sight writes its result into a
+                            # copy, so the list overload, on lists made before timing
+                            "from": fcpw.float_3D_list(list(np.ascontiguousarray(o))),
+                            "to": fcpw.float_3D_list(list(end))}
     tool.prepared["points"] = (np.asfortranarray(inputs.points),
                                np.full(len(inputs.points), np.inf, np.float32))
 
     def intersect(a, t):
         out = fcpw.interaction_3D_list()
-        scene.intersect(*a, out)
-        return out, lengths[id(a[1])]
+        scene.intersect(a["o"], a["d"], a["bounds"], out)
+        return out, a["length"]
 
     def cast_answer(result):
         out, length = result  # fcpw's d is the distance: t times the direction's length
@@ -267,12 +278,20 @@ def fcpw_tool(inputs: Inputs) -> Tool:
         d = np.fromiter((i.d for i in out), np.float64, len(out)) / length
         return prim >= 0, np.where(prim >= 0, d, np.inf).astype(np.float32)
 
+    def line_of_sight(a, t):
+        # intersect(..., check_for_occlusion=True) fills no per-ray result in the batch call.
+        sight = fcpw.uint32_list()
+        scene.has_line_of_sight(a["from"], a["to"], sight)
+        return sight
+
     def closest(a, t):
         out = fcpw.interaction_3D_list()
         scene.find_closest_points(*a, out)
         return out
 
     tool.calls["cast_rays"] = (intersect, cast_answer)
+    tool.calls["test_occlusions"] = (line_of_sight,
+                                     lambda sight: np.fromiter(sight, np.int64, len(sight)) == 0)
     tool.calls["compute_closest_points"] = (
         closest, lambda out: np.array([i.p for i in out], np.float32).reshape(-1, 3))
     # fcpw's distance is a field of the same closest-point call.
