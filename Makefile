@@ -6,7 +6,7 @@ PACKAGES := $(shell grep -v '^\#' scripts/debian-packages.txt)
 VENV     := .venv
 PY       := $(VENV)/bin/python
 
-.PHONY: all deps venv configure build python test test-sanitize test-tsan fuzz-smoke demo bench report clean format
+.PHONY: all deps venv configure build python wheel test test-sanitize test-tsan fuzz-smoke demo bench report clean format
 
 all: build
 
@@ -41,10 +41,19 @@ PY_BUILD := build/python
 python: venv
 	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps -Cbuild-dir=$(PY_BUILD) .
 
-# RAYCODE_PYTHON_MODULE=required: the module's tests fail, not skip, when it does not import.
-test: build python
+# The wheel others can install (docs/python.md, "Installing the wheel"), into $(WHEEL_DIR)/: the
+# module of `make python`'s build folder (nothing compiled again), repaired by auditwheel into a
+# manylinux wheel that bundles oneTBB and assimp (scripts/build_wheel.sh).
+WHEEL_DIR := dist
+wheel: python
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) PYTHON=$(abspath $(PY)) BUILD_DIR=$(abspath $(PY_BUILD)) scripts/build_wheel.sh $(abspath $(WHEEL_DIR))
+
+# RAYCODE_PYTHON_MODULE=required: the module's tests fail, not skip, when it does not import,
+# and the wheel's (tests/python/test_wheel.py) when $(WHEEL_DIR)/ holds no wheel.
+test: build python wheel
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	RAYCODE_BIN=$(BUILD)/bin/raycode RAYCODE_PYTHON=$(abspath $(PY)) RAYCODE_PYTHON_MODULE=required $(PY) -m pytest -q tests/python
+	RAYCODE_BIN=$(BUILD)/bin/raycode RAYCODE_PYTHON=$(abspath $(PY)) RAYCODE_PYTHON_MODULE=required \
+	  RAYCODE_WHEEL_DIR=$(abspath $(WHEEL_DIR)) $(PY) -m pytest -q tests/python
 
 # The CTest suite under ASan + UBSan (the debug preset): any report fails its test. No
 # benchmarks (nothing runs them here, and they double the sanitized build).
