@@ -25,11 +25,11 @@ Scene scaled(Scene s, float k, const std::string& name) {
 
 std::vector<NamedScene> adversarial_scenes() {
   std::vector<NamedScene> v;
-  v.push_back({"empty", Scene{"empty", {}}});
-  v.push_back({"one-triangle", Scene{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}}});
+  v.push_back({"empty", Scene{"empty", {}, {}, {}}});
+  v.push_back({"one-triangle", Scene{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {}, {}}});
   {
     // Two coplanar sheets of a 16×16 grid of quads at z = 0 and z = 1 (shared edges).
-    Scene s{"coplanar", {}};
+    Scene s{"coplanar", {}, {}, {}};
     for (int z = 0; z < 2; ++z)
       for (int i = 0; i < 16; ++i)
         for (int j = 0; j < 16; ++j) {
@@ -43,14 +43,14 @@ std::vector<NamedScene> adversarial_scenes() {
   {
     // Every triangle of a small soup present three times.
     Scene base = make_procedural_scene("soup", 200);
-    Scene s{"duplicated", {}};
+    Scene s{"duplicated", {}, {}, {}};
     for (int k = 0; k < 3; ++k)
       s.triangles.insert(s.triangles.end(), base.triangles.begin(), base.triangles.end());
     v.push_back({"duplicated", s});
   }
   {
     // Many triangles sharing one point and one plane (a fan): centroids nearly coincide.
-    Scene s{"fan", {}};
+    Scene s{"fan", {}, {}, {}};
     for (int i = 0; i < 300; ++i) {
       const float a0 = 6.2831853f * i / 300.f, a1 = 6.2831853f * (i + 1) / 300.f;
       s.triangles.push_back({{0, 0, 0}, {std::cos(a0), std::sin(a0), 0}, {std::cos(a1), std::sin(a1), 0}});

@@ -84,7 +84,7 @@ TEST(Gpu, ReportsWhyWhenUnavailable) {
   if (gpu_available(&why)) GTEST_SKIP() << "a GPU is present: " << gpu_name();
   EXPECT_FALSE(why.empty());
   const Accel accel =
-      build_accel(Scene{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}}, Builder::Sah);
+      build_accel(Scene{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {}, {}}, Builder::Sah);
   std::vector<Ray> rays(1);
   rays[0].dir = {0, 0, 1};
   std::vector<Hit> hits(1);

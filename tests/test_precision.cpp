@@ -372,7 +372,7 @@ TEST(Precision, WatertightThroughExactEdgesAndVertices) {
   constexpr int kN = 8;
   for (int k : {-40, 0, 40}) {
     const float s = std::ldexp(1.f, k);
-    Scene cube{"cube", {}};
+    Scene cube{"cube", {}, {}, {}};
     for (int axis = 0; axis < 3; ++axis)
       for (int side = 0; side <= 1; ++side)
         for (int i = 0; i < kN; ++i)

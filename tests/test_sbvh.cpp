@@ -32,7 +32,7 @@ double sah_cost(const BinaryTree& t) {
 Scene long_thin_scene(uint32_t count, uint64_t seed = 11) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
-  Scene s{"long-thin", {}};
+  Scene s{"long-thin", {}, {}, {}};
   for (uint32_t i = 0; i < count; ++i) {
     const Vec3f c{u(rng) * 10.f, u(rng) * 10.f, u(rng) * 10.f};
     const Vec3f d =
@@ -245,7 +245,7 @@ TEST(Sbvh, BadConfigurationIsAnError) {
 Scene big_and_small_scene(uint32_t small, uint64_t seed = 3) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  Scene s{"big-and-small", {}};
+  Scene s{"big-and-small", {}, {}, {}};
   const float L = 100.f;
   s.triangles.push_back({{0, 0, 0}, {L, 0, 0}, {L, 0, L}});  // floor
   s.triangles.push_back({{0, 0, 0}, {L, 0, L}, {0, 0, L}});

@@ -6,7 +6,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _raycode
-from ._arrays import COUNTER_FIELDS, HIT_DTYPE, MISS, float32_rows, non_negative, pack_rays
+from ._arrays import COUNTER_FIELDS, HIT_DTYPE, float32_rows, non_negative, pack_rays
 from ._scene import Scene
 
 
@@ -19,14 +19,14 @@ class Accel:
     never changes once built: several threads may trace it at once.
     """
 
-    __slots__ = ("_core", "scene", "_epo", "_normals")
+    __slots__ = ("_core", "scene", "_epo", "_open3d")
 
     def __init__(self, core: _raycode.Accel, scene: Scene, epo: bool) -> None:
         self._core = core
         #: The scene it was built from.
         self.scene = scene
         self._epo = epo
-        self._normals: np.ndarray | None = None
+        self._open3d: Any = None  # the RaycastingScene of cast_rays and test_occlusions
 
     def __reduce__(self) -> tuple[Any, tuple[Scene, bytes, bool]]:
         # The scene pickles itself (once, when others refer to it too); the accel's bytes hold
@@ -188,64 +188,32 @@ class Accel:
     # --- Open3D's RaycastingScene calls ------------------------------------------------------
     def cast_rays(self, rays: Any, nthreads: int = 0, *,
                   method: str = "auto") -> dict[str, np.ndarray]:
-        """Open3D's ``RaycastingScene.cast_rays``: rays (..., 6) as ox oy oz dx dy dz, traced from
-        t = 0 to inf. Returns numpy arrays of Open3D's keys, shapes, dtypes and miss values:
-        ``t_hit`` (...) float32 (inf), ``geometry_ids`` (...) uint32 (0 for this accel's one
-        geometry; ``raycode.MISS`` = Open3D's INVALID_ID), ``primitive_ids`` (...) uint32
-        (INVALID_ID), ``primitive_uvs`` (..., 2) float32 (0) and ``primitive_normals`` (..., 3)
-        float32, the unit geometric normal (v1 - v0) x (v2 - v0) (0). As in Open3D, a ray that
-        cannot be traced (zero or NaN direction) is a miss, not an error.
+        """Open3D's ``RaycastingScene.cast_rays`` over this accel as one geometry (id 0): the
+        call of :class:`raycode.RaycastingScene` (docs/python.md), without copying the scene.
+        Rays (..., 6) as ox oy oz dx dy dz, traced from t = 0 to inf. Returns numpy arrays of
+        Open3D's keys, shapes, dtypes and miss values: ``t_hit`` (...) float32 (inf),
+        ``geometry_ids`` (...) uint32 (0; ``raycode.INVALID_ID`` for a miss), ``primitive_ids``
+        (...) uint32 (INVALID_ID), ``primitive_uvs`` (..., 2) float32 (0) and
+        ``primitive_normals`` (..., 3) float32, the unit geometric normal (v1 - v0) x (v2 - v0)
+        (0). As in Open3D, a ray that cannot be traced (zero or NaN direction) is a miss, not an
+        error.
         """
-        r6, lead = self._open3d_rays(rays)
-        hits = self._trace(self._open3d_pack(r6, 0.0, np.inf), method, "closest", nthreads,
-                           False, 1, validate=False)["hits"]
-        hit = hits["prim"] != np.uint32(MISS)
-        prim = hits["prim"]
-        uvs = np.zeros((len(hits), 2), dtype=np.float32)
-        uvs[hit, 0] = hits["u"][hit]
-        uvs[hit, 1] = hits["v"][hit]
-        normals = np.zeros((len(hits), 3), dtype=np.float32)
-        normals[hit] = self._face_normals()[prim[hit]]
-        return {
-            "t_hit": np.ascontiguousarray(hits["t"]).reshape(lead),
-            "geometry_ids": np.where(hit, np.uint32(0), prim).astype(np.uint32).reshape(lead),
-            "primitive_ids": np.ascontiguousarray(prim).reshape(lead),
-            "primitive_uvs": uvs.reshape(lead + (2,)),
-            "primitive_normals": normals.reshape(lead + (3,)),
-        }
+        return self._open3d_scene().cast_rays(rays, nthreads, method=method)
 
     def test_occlusions(self, rays: Any, tnear: float = 0.0, tfar: float = np.inf,
                         nthreads: int = 0, *, method: str = "auto") -> np.ndarray:
-        """Open3D's ``RaycastingScene.test_occlusions``: whether each ray (..., 6) hits anything
-        with t in [tnear, tfar] (any-hit tracing). Returns a bool array of shape (...)."""
-        r6, lead = self._open3d_rays(rays)
-        hits = self._trace(self._open3d_pack(r6, tnear, tfar), method, "any", nthreads, False, 1,
-                           validate=False)["hits"]
-        return (hits["prim"] != np.uint32(MISS)).reshape(lead)
+        """Open3D's ``RaycastingScene.test_occlusions`` over this accel as one geometry: whether
+        each ray (..., 6) hits anything with t in [tnear, tfar] (any-hit tracing). Returns a bool
+        array of shape (...)."""
+        return self._open3d_scene().test_occlusions(rays, tnear, tfar, nthreads, method=method)
 
-    @staticmethod
-    def _open3d_rays(rays: Any) -> tuple[np.ndarray, tuple[int, ...]]:
-        arr = np.asarray(rays)
-        r6 = float32_rows(arr, 6, "rays", leading=True)
-        return r6, tuple(arr.shape[:-1])
-
-    @staticmethod
-    def _open3d_pack(r6: np.ndarray, tnear: Any, tfar: Any) -> np.ndarray:
-        out = np.empty((r6.shape[0], 8), dtype=np.float32)
-        out[:, 0:3] = r6[:, 0:3]
-        out[:, 3] = tnear
-        out[:, 4:7] = r6[:, 3:6]
-        out[:, 7] = tfar
-        return out
-
-    def _face_normals(self) -> np.ndarray:
-        if self._normals is None:
-            t = self.scene.triangles
-            n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-            length = np.linalg.norm(n, axis=1, keepdims=True)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                self._normals = np.where(length > 0, n / length, 0).astype(np.float32)
-        return self._normals
+    def _open3d_scene(self) -> Any:
+        # Made once (its per-triangle normals), on the first Open3D call; two threads racing
+        # here make two equal ones, and either serves.
+        if self._open3d is None:
+            from ._raycasting import RaycastingScene
+            self._open3d = RaycastingScene._of_accel(self)
+        return self._open3d
 
 
 def build(scene: Scene, builder: str = "sah", threads: int = 0,

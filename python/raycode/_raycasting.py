@@ -170,6 +170,14 @@ class RaycastingScene:
         built now if a mesh was added since the last build."""
         return self._commit()
 
+    @classmethod
+    def _of_accel(cls, accel: Accel) -> RaycastingScene:
+        """The scene of Accel.cast_rays and Accel.test_occlusions: an accel already built as its
+        one geometry (id 0). Internal: it holds no meshes to add to."""
+        rc = cls()
+        rc._set_tables(accel, np.array([accel.triangle_count], dtype=np.int64))
+        return rc
+
     def _commit(self) -> Accel:
         accel = self._accel
         if accel is not None:

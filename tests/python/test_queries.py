@@ -17,7 +17,7 @@ def rc():
 @pytest.fixture(scope="module")
 def small(rc):
     scene = rc.Scene.load("proc:spheres:300")
-    accel = rc.build(scene, "sbvh", methods=["auto", "stack-dist", "raycode-geo"])
+    accel = rc.build(scene, "sbvh", methods=["auto", "stack-dist", "raycode-geo", "wide4-stack", "wide8-stack"])
     return scene, accel, np.asarray(scene.triangles, np.float64)  # (F, 3, 3)
 
 
