@@ -98,7 +98,8 @@ struct Reader {
     using T = std::decay_t<decltype(v[0])>;
     const uint64_t n = count(sizeof(T), what);
     v.resize(size_t(n));
-    std::memcpy(v.data(), take(n * sizeof(T), what).data(), size_t(n) * sizeof(T));
+    const std::string_view bytes = take(n * sizeof(T), what);
+    if (n != 0) std::memcpy(v.data(), bytes.data(), bytes.size());  // data() of none may be null
   }
 };
 

@@ -127,6 +127,14 @@ fs::path cache_file_for(const fs::path& source, const fs::path& cache_dir) {
 
 }  // namespace detail
 
+namespace {
+// memcpy into a vector's storage, which is null when the vector is empty (memcpy's arguments
+// must not be, even for no bytes).
+void copy_bytes(void* to, const char* from, size_t bytes) {
+  if (bytes != 0) std::memcpy(to, from, bytes);
+}
+}  // namespace
+
 std::string scene_to_bytes(const Scene& scene, const SceneSource& source) {
   Header h{};
   std::memcpy(h.magic, kMagic, 8);
@@ -183,10 +191,10 @@ Scene scene_from_bytes(std::string_view bytes, SceneSource* source) {
   const size_t n = size_t(h.count);
   if (indexed) {
     s.vertices.resize(size_t(h.vertex_count));
-    std::memcpy(s.vertices.data(), p, s.vertices.size() * sizeof(Vec3f));
+    copy_bytes(s.vertices.data(), p, s.vertices.size() * sizeof(Vec3f));
     p += s.vertices.size() * sizeof(Vec3f);
     s.faces.resize(n);
-    std::memcpy(s.faces.data(), p, n * sizeof(Face));
+    copy_bytes(s.faces.data(), p, n * sizeof(Face));
     p += n * sizeof(Face);
     s.triangles.resize(n);
     for (size_t i = 0; i < n; ++i) {
@@ -198,7 +206,7 @@ Scene scene_from_bytes(std::string_view bytes, SceneSource* source) {
     }
   } else {
     s.triangles.resize(n);
-    std::memcpy(s.triangles.data(), p, n * sizeof(Triangle));
+    copy_bytes(s.triangles.data(), p, n * sizeof(Triangle));
     p += n * sizeof(Triangle);
   }
   s.name.assign(p, h.name_bytes);
