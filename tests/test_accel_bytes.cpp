@@ -112,6 +112,20 @@ TEST(AccelBytes, DamagedOrForeignBytesAreRefused) {
   expect_error(good, make_procedural_scene("soup", 801), "another scene");
 }
 
+TEST(AccelBytes, WideBlocksMustHoldTheScenesTriangles) {
+  const Scene scene = make_procedural_scene("soup", 800);
+  Accel a = build_accel(scene, Builder::Sah, {.methods = {Method::Wide8Stack}});
+  ASSERT_FALSE(a.nodes<Layout::WideBlocks>().empty());
+  const std::string good = accel_to_bytes(a, scene);
+  EXPECT_NO_THROW(accel_from_bytes(good, scene));
+  // A lane naming another triangle, or a prim past the scene: bytes that pass every structural
+  // check but would report hits of no triangle (and prims past the callers' tables).
+  a.nodes<Layout::WideBlocks>()[0].prim[0] ^= 1u;
+  expect_error(accel_to_bytes(a, scene), scene, "is not triangle");
+  a.nodes<Layout::WideBlocks>()[0].prim[0] = 900;
+  expect_error(accel_to_bytes(a, scene), scene, "is not triangle 900");
+}
+
 TEST(SceneBytes, IndexedMeshRoundTripsAndDamageIsRefused) {
   Scene s = make_procedural_scene("terrain", 300);  // a grid: corners shared
   s.triangles[2].v0.y = -0.f;                       // bits, not values

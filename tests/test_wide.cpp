@@ -135,6 +135,8 @@ TEST(Wide, ValidateRejectsCorruptLayouts) {
   };
   EXPECT_NO_THROW(validate(a.nodes<Layout::Wide8>(), a.nodes<Layout::WideBlocks>(), refs));
   rejects([](auto& n, auto&) { n[2].parent ^= 8u; }, "wrong parent link");
+  // A link far out of range is refused before the parent's box is read through it.
+  rejects([](auto& n, auto&) { n[2].parent = 0xFFFFFFF0u; }, "parent link out of range");
   rejects([](auto& n, auto&) { n[1].parent ^= 1u; }, "wrong slot in parent");
   rejects([](auto& n, auto&) { n[0].order[0] = n[0].order[1] = 0; }, "order not a permutation");
   rejects([](auto& n, auto&) { n[0].child[n[0].child_count - 1] = kWideEmpty; }, "empty child");

@@ -185,6 +185,25 @@ bool reads_ref_tris(Layout l) {
   return false;
 }
 
+// The wide leaf blocks hold copies of the scene's triangles: each used lane must name a triangle
+// of this scene and hold it bit for bit, or a trace would report a prim (an index the callers
+// look up) and a hit of no triangle.
+void check_wide_blocks(const LayoutStores& stores, const Scene& scene) {
+  const auto* leaves =
+      std::any_cast<LayoutStored<Layout::WideBlocks>>(&stores[Layout::WideBlocks].stored);
+  if (!leaves) return;
+  for (size_t b = 0; b < leaves->blocks.size(); ++b)
+    for (uint32_t lane = 0; lane < 4; ++lane) {
+      const uint32_t prim = leaves->blocks[b].prim[lane];
+      if (prim == kWideNoPrim) continue;
+      const Triangle t = leaves->blocks[b].triangle(lane);
+      if (prim >= scene.triangles.size() ||
+          std::memcmp(&t, &scene.triangles[prim], sizeof(Triangle)) != 0)
+        throw Error(fmt::format("accel data: wide block {} lane {} is not triangle {} of the scene",
+                                b, lane, prim));
+    }
+}
+
 }  // namespace
 
 std::string accel_to_bytes(const Accel& a, const Scene& scene) {
@@ -308,6 +327,7 @@ Accel accel_from_bytes(std::string_view bytes, const Scene& scene) {
   }
   const LayoutInput input{a.tree, a.ref_tris, a.ref_prims, uint32_t(a.tree.refs.size())};
   for_each_layout([&](auto tag) { validate_layout<decltype(tag)::value>(a.layouts, input); });
+  check_wide_blocks(a.layouts, scene);
   return a;
 }
 

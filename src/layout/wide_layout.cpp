@@ -398,10 +398,11 @@ void validate(const NodeArray<WideNode<N>>& nodes, std::span<const WideTriangles
     const WideNode<N>& n = nodes[k];
     if (n.child_count < 1 || n.child_count > N)
       throw Error(fmt::format("{}: node {} has {} children", what, k, n.child_count));
-    const Box3f own = k == 0 ? Box3f{} : nodes[n.parent_node()].box(n.slot_in_parent());
     if (k > 0 && (n.parent_node() >= nodes.size() || n.slot_in_parent() >= N ||
                   nodes[n.parent_node()].child[n.slot_in_parent()] != k))
       throw Error(fmt::format("{}: node {} has a wrong parent link", what, k));
+    // Read through the parent link only once it is known to be in range.
+    const Box3f own = k == 0 ? Box3f{} : nodes[n.parent_node()].box(n.slot_in_parent());
     for (uint32_t s = 0; s < N; ++s) {
       const uint32_t w = n.child[s];
       const Box3f b = n.box(s);
