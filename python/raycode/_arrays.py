@@ -55,6 +55,24 @@ def float32_rows(a: Any, width: int, name: str, *, leading: bool = False) -> np.
     return arr.reshape(-1, width) if arr.ndim != 2 else arr
 
 
+def mesh_arrays(vertices: Any, faces: Any, names: tuple[str, str] = ("vertices", "faces"),
+                rows: tuple[str, str] = ("V", "F")) -> tuple[np.ndarray, np.ndarray]:
+    """An indexed mesh's arrays, checked for shape and dtype: vertices (V, 3) of a real dtype as
+    C-order float32 (no copy when they are one), faces (F, 3) of an integer dtype as C-order
+    int64 (a uint64 index past int64 is out of range). names and rows word the messages."""
+    v = real_array(vertices, names[0])
+    f = as_array(faces)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"{names[0]}: expected shape ({rows[0]}, 3), got {shape_text(v.shape)}")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise ValueError(f"{names[1]}: expected shape ({rows[1]}, 3), got {shape_text(f.shape)}")
+    if f.dtype.kind not in "iu":
+        raise ValueError(f"{names[1]}: expected an integer dtype, got {f.dtype}")
+    if f.dtype == np.uint64 and f.size and f.max() > np.iinfo(np.int64).max:
+        raise ValueError(f"{names[1]}: vertex index {f.max()} is out of range ({len(v)} vertices)")
+    return np.ascontiguousarray(v, dtype=np.float32), np.ascontiguousarray(f, dtype=np.int64)
+
+
 def per_ray(value: Any, n: int, name: str) -> np.ndarray:
     """A scalar or an (N,) array of floats as (N,) float32."""
     arr = real_array(value, name)

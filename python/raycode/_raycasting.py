@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _raycode
 from ._accel import Accel, build
-from ._arrays import MISS, as_array, float32_rows, real_array, shape_text
+from ._arrays import MISS, as_array, float32_rows, mesh_arrays
 from ._pinhole import create_rays_pinhole as _create_rays_pinhole
 from ._scene import Scene
 
@@ -80,15 +80,9 @@ def _mesh_arrays(mesh: Any) -> tuple[Any, Any]:
 
 def _mesh(vertex_positions: Any, triangle_indices: Any) -> tuple[np.ndarray, np.ndarray]:
     """The checked mesh: vertices (V, 3) float32, triangles (F, 3) int64 in [0, V)."""
-    v = real_array(vertex_positions, "vertex_positions")
-    f = as_array(triangle_indices)
-    if v.ndim != 2 or v.shape[1] != 3:
-        raise InputError(f"vertex_positions: expected shape (N, 3), got {shape_text(v.shape)}")
-    if f.ndim != 2 or f.shape[1] != 3:
-        raise InputError(f"triangle_indices: expected shape (M, 3), got {shape_text(f.shape)}")
-    if f.dtype.kind not in "iu":
-        raise InputError(f"triangle_indices: expected an integer dtype, got {f.dtype}")
-    v = np.array(v, dtype=np.float32)  # a copy: the scene keeps it while the caller's changes
+    v, f = mesh_arrays(vertex_positions, triangle_indices,
+                       ("vertex_positions", "triangle_indices"), ("N", "M"))
+    v = v.copy()  # the scene keeps its own copy, whatever the caller does with theirs
     if not np.all(np.isfinite(v)):
         row = int(np.argmin(np.isfinite(v).all(axis=1)))
         raise InputError(f"vertex_positions: vertex {row} is not finite ({v[row].tolist()})")
@@ -96,7 +90,7 @@ def _mesh(vertex_positions: Any, triangle_indices: Any) -> tuple[np.ndarray, np.
         bad = f.min() if f.min() < 0 else f.max()
         raise InputError(f"triangle_indices: vertex index {bad} is out of range "
                          f"({len(v)} vertices)")
-    return v, np.array(f, dtype=np.int64)
+    return v, f.copy()
 
 
 class RaycastingScene:

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _raycode
-from ._arrays import as_array, real_array, shape_text
+from ._arrays import mesh_arrays
 
 
 class Scene:
@@ -53,18 +53,7 @@ class Scene:
         Raises ValueError for other shapes or dtypes, indices out of range and NaN, infinite or
         too large vertices.
         """
-        v = real_array(vertices, "vertices")
-        f = as_array(faces)
-        if v.ndim != 2 or v.shape[1] != 3:
-            raise ValueError(f"vertices: expected shape (V, 3), got {shape_text(v.shape)}")
-        if f.ndim != 2 or f.shape[1] != 3:
-            raise ValueError(f"faces: expected shape (F, 3), got {shape_text(f.shape)}")
-        if f.dtype.kind not in "iu":
-            raise ValueError(f"faces: expected an integer dtype, got {f.dtype}")
-        if f.dtype == np.uint64 and f.size and f.max() > np.iinfo(np.int64).max:
-            raise ValueError(f"faces: vertex index {f.max()} is out of range ({len(v)} vertices)")
-        v = np.ascontiguousarray(v, dtype=np.float32)
-        f = np.ascontiguousarray(f, dtype=np.int64)
+        v, f = mesh_arrays(vertices, faces)
         return Scene(_raycode.Scene.from_arrays(v, f, str(name)))
 
     @property

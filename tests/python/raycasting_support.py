@@ -55,6 +55,18 @@ def both_scenes(meshes):
     return mine, theirs
 
 
+# The fixtures of both parity files (imported there by name): the closed meshes and the two
+# scenes made of them, once per test module.
+@pytest.fixture(scope="module")
+def meshes():
+    return closed_meshes()
+
+
+@pytest.fixture(scope="module")
+def scenes(meshes):
+    return both_scenes(meshes)
+
+
 def bounds(meshes):
     v = np.concatenate([m[0] for m in meshes])
     return v.min(axis=0), v.max(axis=0)

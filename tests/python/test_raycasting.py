@@ -6,19 +6,10 @@ tensors and meshes in; bad input. (test_raycasting_points.py: the point queries.
 import numpy as np
 import pytest
 
-from raycasting_support import (O3DScene, assert_same_closest_hits, both_scenes, closed_meshes,
-                                legacy_mesh, numpy_result, o3d, random_rays, raycode)
+from raycasting_support import (O3DScene, assert_same_closest_hits, both_scenes,  # noqa: F401
+                                legacy_mesh, meshes, numpy_result, o3d, random_rays, raycode,
+                                scenes)
 from module_support import shared_scene
-
-
-@pytest.fixture(scope="module")
-def meshes():
-    return closed_meshes()
-
-
-@pytest.fixture(scope="module")
-def scenes(meshes):
-    return both_scenes(meshes)
 
 
 @pytest.fixture(scope="module")

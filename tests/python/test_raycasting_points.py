@@ -8,20 +8,10 @@ import numpy as np
 import pytest
 
 from module_support import shared_scene
-from raycasting_support import (O3DScene, both_scenes, closed_meshes, numpy_result, o3d,
-                                open_mesh, random_points, raycode)
+from raycasting_support import (O3DScene, both_scenes, meshes, numpy_result, o3d,  # noqa: F401
+                                open_mesh, random_points, raycode, scenes)
 
 AWAY = 1e-3  # a point this far from the surface has a well-defined side
-
-
-@pytest.fixture(scope="module")
-def meshes():
-    return closed_meshes()
-
-
-@pytest.fixture(scope="module")
-def scenes(meshes):
-    return both_scenes(meshes)
 
 
 @pytest.fixture(scope="module")
