@@ -181,9 +181,8 @@ void cast_open3d_into(const Accel& a, const In<float, -1, 6>& rays6, float tnear
   const uint32_t* geom_of = geometry_of_prim.data();
   const uint32_t* first_of = first_prim_of_geometry.data();
   const size_t g = first_prim_of_geometry.shape(0);
-  for (size_t p = 0; p < f; ++p)
-    if (geom_of[p] >= g || first_of[geom_of[p]] > p)
-      throw nb::value_error("cast_rays: geometry_of_prim and first_prim_of_geometry disagree");
+  // The tables are checked where a hit reads them (not all F rows on every call).
+  bool tables_disagree = false;
   const float* r6 = rays6.data();
   const float* normals = face_normals.data();
   std::vector<Ray> rays;
@@ -207,7 +206,11 @@ void cast_open3d_into(const Accel& a, const In<float, -1, 6>& rays6, float tnear
         for (int c = 0; c < 3; ++c) out_normal.data()[3 * k + c] = 0.f;
         continue;
       }
-      const uint32_t geom = geom_of[h.prim];
+      const uint32_t geom = h.prim < f ? geom_of[h.prim] : uint32_t(g);
+      if (geom >= g || first_of[geom] > h.prim) {
+        tables_disagree = true;
+        continue;
+      }
       out_t.data()[k] = h.t;
       out_geom.data()[k] = geom;
       out_prim.data()[k] = h.prim - first_of[geom];
@@ -216,6 +219,8 @@ void cast_open3d_into(const Accel& a, const In<float, -1, 6>& rays6, float tnear
       for (int c = 0; c < 3; ++c) out_normal.data()[3 * k + c] = normals[3 * size_t(h.prim) + c];
     }
   });
+  if (tables_disagree)
+    throw nb::value_error("cast_rays: geometry_of_prim and first_prim_of_geometry disagree");
 }
 
 }  // namespace
