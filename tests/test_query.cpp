@@ -241,7 +241,7 @@ TEST(Query, BadPointsAreNamedAndMissed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("point 1: is NaN or infinite"), std::string::npos);
   }
-  Scene one{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}};
+  Scene one{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {}, {}};
   const Accel a = build_accel(one, Builder::Sah);
   std::vector<ClosestPoint> out(pts.size());
   closest_points(a, pts, out, {});
@@ -251,7 +251,7 @@ TEST(Query, BadPointsAreNamedAndMissed) {
 }
 
 TEST(Query, MissingLayoutsAndUnknownMethodsAreErrors) {
-  Scene one{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}};
+  Scene one{"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {}, {}};
   const Accel wide_only = build_accel(one, Builder::Sah, {.methods = {Method::Wide8Stack}});
   std::vector<Vec3f> pts{{0, 0, 1}};
   std::vector<ClosestPoint> out(1);
