@@ -222,7 +222,7 @@ std::vector<Hit> trace_with_levels(const Accel& a, const std::vector<Ray>& rays,
       float tmax = r.tmax;
       const WatertightRay wr = make_watertight_ray(r);
       WideTriangleLeaf<HitKind, Counting, ScalarWideTriangles> leaf{
-          wv.blocks, wv.block_count, ScalarWideTriangles(wr), wr, r.tmin, &hits[i], &ctr};
+          wv.blocks, wv.block_count, ScalarWideTriangles(wr), r.tmin, &hits[i], &ctr};
       const BoxRay br = make_box_ray(r);
       const ScalarWideBoxes<N> boxes(br);
       traverse_wide_raycode<N, HitKind, Counting, ScalarWideBoxes<N>, decltype(leaf)&, Levels>(

@@ -41,7 +41,7 @@ void all_hits(const TraceViews& v, const Ray& r, Sink& sink) {
     const WideView<N> wv = view<layout_of(M)>(v.layouts);
     using Ops = ScalarWideOps;
     WideAllHitsLeaf<Plain, Sink, typename Ops::Triangles> leaf{
-        wv.blocks, wv.block_count, typename Ops::Triangles(wr), wr, r.tmin, &sink, &ctr};
+        wv.blocks, wv.block_count, typename Ops::Triangles(wr), r.tmin, &sink, &ctr};
     const typename Ops::template Boxes<N> boxes(br);
     traverse_wide_stack<N, ClosestHit>(wv, boxes, br, r.tmin, tmax, leaf, ctr);
   } else {

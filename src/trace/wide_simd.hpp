@@ -13,6 +13,7 @@
 
 #include <cstdint>
 
+#include "raycode/core/bits.hpp"
 #include "raycode/geom/slab.hpp"
 #include "raycode/geom/watertight.hpp"
 #include "raycode/layout/wide_node.hpp"
@@ -132,12 +133,15 @@ struct SimdWideBoxes {
   }
 };
 
-// intersect_triangle on four lanes up to its decision: the sheared 2D edge functions in float,
-// then, for a block with a lane inside, the ray-plane distance in double and its interval test.
+// cross_triangle on four lanes: the sheared 2D edge functions in float, then, for a block with a
+// lane inside, the ray-plane distance in double, each with cross_triangle's operations in its
+// order. A lane with an edge function of exactly zero takes cross_triangle's double-precision
+// fallback, so it is computed by cross_triangle itself.
 struct SimdWideTriangles {
   __m128 okx, oky, okz, sx, sy;
   uint32_t kx, ky, kz;
   double org[3], dir[3];
+  WatertightRay ray;
 
   explicit SimdWideTriangles(const WatertightRay& r)
       : okx(_mm_set1_ps(r.org[r.kx])),
@@ -149,11 +153,11 @@ struct SimdWideTriangles {
         ky(uint32_t(r.ky)),
         kz(uint32_t(r.kz)),
         org{r.org.x, r.org.y, r.org.z},
-        dir{r.dir.x, r.dir.y, r.dir.z} {}
+        dir{r.dir.x, r.dir.y, r.dir.z},
+        ray(r) {}
 
-  // t = n·(v0 − o) / n·d, n = (v1 − v0) × (v2 − v0), in double as intersect_triangle computes it
-  // (the same operations in the same order, so the same bits); lanes with t in [tmin, tmax].
-  RAYCODE_FORCEINLINE uint32_t within(const WideTriangles4& b, float tmin, float tmax) const {
+  // plane_distance on four lanes.
+  RAYCODE_FORCEINLINE __m256d plane_distance4(const WideTriangles4& b) const {
     __m256d v[9];
     for (uint32_t i = 0; i < 9; ++i) v[i] = _mm256_cvtps_pd(_mm_load_ps(b.v[i]));
     const __m256d e1x = _mm256_sub_pd(v[3], v[0]), e1y = _mm256_sub_pd(v[4], v[1]),
@@ -171,13 +175,11 @@ struct SimdWideTriangles {
     const __m256d den = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, _mm256_set1_pd(dir[0])),
                                                     _mm256_mul_pd(ny, _mm256_set1_pd(dir[1]))),
                                       _mm256_mul_pd(nz, _mm256_set1_pd(dir[2])));
-    const __m256d t = _mm256_div_pd(num, den);
-    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(t, _mm256_set1_pd(tmin), _CMP_GE_OQ),
-                                     _mm256_cmp_pd(t, _mm256_set1_pd(tmax), _CMP_LE_OQ));
-    return uint32_t(_mm256_movemask_pd(in));
+    return _mm256_div_pd(num, den);
   }
 
-  RAYCODE_FORCEINLINE uint32_t candidates(const WideTriangles4& b, float tmin, float tmax) const {
+  RAYCODE_FORCEINLINE uint32_t cross(const WideTriangles4& b, float tmin, float tmax,
+                                     WideCrossings& c) const {
     // Vertex i relative to the origin, then sheared: ax = a[kx] − sx·a[kz], ay = a[ky] − sy·a[kz].
     __m128 x[3], y[3];
     for (uint32_t i = 0; i < 3; ++i) {
@@ -198,13 +200,34 @@ struct SimdWideTriangles {
         _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)), _mm_cmplt_ps(w, zero));
     const __m128 any_pos =
         _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)), _mm_cmpgt_ps(w, zero));
-    // Rejected when some edge function is negative and some positive (both windings kept).
-    const __m128 keep = _mm_or_ps(any_zero, _mm_andnot_ps(_mm_and_ps(any_neg, any_pos),
-                                                          _mm_castsi128_ps(_mm_set1_epi32(-1))));
-    const __m128i unused = _mm_cmpeq_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(b.prim)),
-                                           _mm_set1_epi32(-1));
-    const uint32_t lanes = uint32_t(_mm_movemask_ps(_mm_andnot_ps(_mm_castsi128_ps(unused), keep)));
-    return lanes == 0 ? 0 : lanes & within(b, tmin, tmax);
+    // det = u + v + w; a lane crosses when no edge function is negative while another is
+    // positive (both windings) and det != 0 (C++'s !=: true for NaN, as in cross_triangle).
+    const __m128 det = _mm_add_ps(_mm_add_ps(u, v), w);
+    const __m128 crosses = _mm_andnot_ps(_mm_and_ps(any_neg, any_pos), _mm_cmpneq_ps(det, zero));
+    const uint32_t used =
+        uint32_t(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(
+            _mm_load_si128(reinterpret_cast<const __m128i*>(b.prim)), _mm_set1_epi32(-1))))) ^
+        0xFu;
+    const uint32_t exact = uint32_t(_mm_movemask_ps(any_zero)) & used;
+    uint32_t lanes = uint32_t(_mm_movemask_ps(crosses)) & used & ~exact;
+    if (lanes != 0) {
+      const __m256d t = plane_distance4(b);
+      const __m256d in = _mm256_and_pd(_mm256_cmp_pd(t, _mm256_set1_pd(tmin), _CMP_GE_OQ),
+                                       _mm256_cmp_pd(t, _mm256_set1_pd(tmax), _CMP_LE_OQ));
+      lanes &= uint32_t(_mm256_movemask_pd(in));
+      _mm256_storeu_pd(c.t, t);
+      _mm_storeu_ps(c.v, v);
+      _mm_storeu_ps(c.w, w);
+      _mm_storeu_ps(c.det, det);
+    }
+    for (uint32_t e = exact; e != 0; e &= e - 1) {
+      const uint32_t lane = lowest_bit(e);
+      const TriangleCrossing xl = cross_triangle(b.triangle(lane), ray);
+      if (!crosses_within(xl, tmin, tmax)) continue;
+      c.set(lane, xl);
+      lanes |= 1u << lane;
+    }
+    return lanes;
   }
 };
 

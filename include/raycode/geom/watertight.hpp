@@ -37,6 +37,21 @@ struct TriangleHit {
   bool hit;
 };
 
+// The line of the ray crosses the triangle (crosses), at the double-precision distance t; v, w
+// are the scaled barycentrics of v1 and v2 and det their sum with u's (below).
+struct TriangleCrossing {
+  double t;
+  float v, w, det;
+  bool crosses;
+};
+
+// t = n·(v0 − o) / n·d, n = (v1 − v0) × (v2 − v0), in double (below says why).
+RAYCODE_HD inline double plane_distance(const Triangle& tri, const WatertightRay& r) {
+  const Vec3d v0(tri.v0);
+  const Vec3d n = cross(Vec3d(tri.v1) - v0, Vec3d(tri.v2) - v0);
+  return dot(n, v0 - Vec3d(r.org)) / dot(n, Vec3d(r.dir));
+}
+
 // Closed interval: a hit counts when tmin <= t <= tmax. No epsilon anywhere.
 // Whether the ray meets the triangle is the paper's sheared 2D edge test in float: edges shared
 // by two triangles are hit by exactly one or both, never by neither; the double-precision
@@ -49,11 +64,12 @@ struct TriangleHit {
 // difference of two floats is exact (or off by 2^-53 relative), each product of two of them is
 // exact, so t is within a few 2^-53·|v0 − o| / (|d|·|cos θ|) of the exact distance, and one float
 // rounding of it is the result. The edge test alone decides hit or miss, so watertightness is
-// untouched; the interval test uses the double t, so the returned float t lies in [tmin, tmax]
-// (rounding is monotonic and both ends are floats).
-RAYCODE_HD inline TriangleHit intersect_triangle(const Triangle& tri, const WatertightRay& r,
-                                                 float tmin, float tmax) {
-  TriangleHit miss{0.f, 0.f, 0.f, false};
+// untouched. intersect_triangle is cross_triangle, then hit_within: the wide tracers compute the
+// crossings of four triangles at once and test each against the interval as it shrinks.
+//
+// Where the ray's line crosses the triangle, before any interval: the edge test and t above.
+RAYCODE_HD inline TriangleCrossing cross_triangle(const Triangle& tri, const WatertightRay& r) {
+  const TriangleCrossing none{0.0, 0.f, 0.f, 0.f, false};
   const Vec3f a = tri.v0 - r.org, b = tri.v1 - r.org, c = tri.v2 - r.org;
   // Shear and scale the vertices into ray space.
   const float ax = a[r.kx] - r.sx * a[r.kz], ay = a[r.ky] - r.sy * a[r.kz];
@@ -69,17 +85,26 @@ RAYCODE_HD inline TriangleHit intersect_triangle(const Triangle& tri, const Wate
     w = static_cast<float>(static_cast<double>(bx) * ay - static_cast<double>(by) * ax);
   }
   // Inside test, both windings (no back-face culling).
-  if ((u < 0.f || v < 0.f || w < 0.f) && (u > 0.f || v > 0.f || w > 0.f)) return miss;
+  if ((u < 0.f || v < 0.f || w < 0.f) && (u > 0.f || v > 0.f || w > 0.f)) return none;
   const float det = u + v + w;
-  if (!(det != 0.f)) return miss;  // also rejects NaN
-  const Vec3d v0(tri.v0);
-  const Vec3d n = cross(Vec3d(tri.v1) - v0, Vec3d(tri.v2) - v0);
-  const double t = dot(n, v0 - Vec3d(r.org)) / dot(n, Vec3d(r.dir));
-  if (!(t >= tmin && t <= tmax)) return miss;  // NaN (a ray in the plane) never hits
-  const float tf = static_cast<float>(t);
+  if (!(det != 0.f)) return none;  // also rejects NaN
+  return {plane_distance(tri, r), v, w, det, true};
+}
+
+// The hit of a crossing within [tmin, tmax], if it is one. The interval test uses the double t,
+// so the returned float t lies in [tmin, tmax] (rounding is monotonic and both ends are floats).
+RAYCODE_HD inline TriangleHit hit_within(const TriangleCrossing& c, float tmin, float tmax) {
+  const TriangleHit miss{0.f, 0.f, 0.f, false};
+  if (!c.crosses || !(c.t >= tmin && c.t <= tmax)) return miss;  // NaN (in the plane) never hits
+  const float tf = static_cast<float>(c.t);
   if (!(tf <= 3.40282347e38f)) return miss;  // beyond float's range: not representable as a hit
-  const float rcp = 1.f / det;
-  return {tf, v * rcp, w * rcp, true};
+  const float rcp = 1.f / c.det;
+  return {tf, c.v * rcp, c.w * rcp, true};
+}
+
+RAYCODE_HD inline TriangleHit intersect_triangle(const Triangle& tri, const WatertightRay& r,
+                                                 float tmin, float tmax) {
+  return hit_within(cross_triangle(tri, r), tmin, tmax);
 }
 
 }  // namespace raycode

@@ -13,6 +13,7 @@
 #include "raycode/geom/watertight.hpp"
 #include "raycode/layout/wide_node.hpp"
 #include "raycode/traverse/tags.hpp"
+#include "raycode/traverse/wide_ops.hpp"
 
 namespace raycode {
 
@@ -39,14 +40,13 @@ struct AllHitsLeaf {
   }
 };
 
-// Over the wide layouts' leaf blocks: Triangles is the lane pre-test of the wide tracer
-// (traverse/wide_ops.hpp), whose candidates include every lane intersect_triangle hits.
+// Over the wide layouts' leaf blocks: Triangles is the lane crossing test of the wide tracer
+// (traverse/wide_ops.hpp), whose crossings are intersect_triangle's.
 template <class CountKind, class Sink, class Triangles>
 struct WideAllHitsLeaf {
   const WideTriangles4* blocks;
   uint32_t block_count;
   Triangles lanes;
-  WatertightRay ray;
   float tmin;
   Sink* sink;
   Counters<CountKind>* ctr;
@@ -60,9 +60,10 @@ struct WideAllHitsLeaf {
         for (uint32_t lane = 0; lane < 4; ++lane) used += block.prim[lane] != kWideNoPrim;
         ctr->tri_test(used);
       }
-      for (uint32_t c = lanes.candidates(block, tmin, tmax); c != 0; c &= c - 1) {
+      WideCrossings x;
+      for (uint32_t c = lanes.cross(block, tmin, tmax, x); c != 0; c &= c - 1) {
         const uint32_t lane = lowest_bit(c);
-        const TriangleHit h = intersect_triangle(block.triangle(lane), ray, tmin, tmax);
+        const TriangleHit h = hit_within(x.lane(lane), tmin, tmax);
         if (h.hit) sink->add(Hit{h.t, block.prim[lane], h.u, h.v});
       }
     }

@@ -52,7 +52,7 @@ RAYCODE_HD inline void trace_ray(const TraceViews& v, const Ray& ray, uint64_t r
     const WideView<N> wv = view<layout_of(M)>(v.layouts);
     const WatertightRay wr = make_watertight_ray(ray);
     WideTriangleLeaf<HitKind, CountKind, typename Ops::Triangles> leaf{
-        wv.blocks, wv.block_count, typename Ops::Triangles(wr), wr, ray.tmin, &hit, &ctr};
+        wv.blocks, wv.block_count, typename Ops::Triangles(wr), ray.tmin, &hit, &ctr};
     const BoxRay br = make_box_ray(ray);
     const typename Ops::template Boxes<N> boxes(br);
     if constexpr (method_row(M).state == TraversalState::Stack)

@@ -1,8 +1,8 @@
 #pragma once
 // The leaf callback of the wide traversals: intersects a leaf's blocks of four triangles
-// (layout/wide_node.hpp), the float edge tests of a block at once (Ops::Triangles,
-// traverse/wide_ops.hpp) and intersect_triangle on the lanes they leave, so that its hits are
-// exactly those of TriangleLeaf on the same references.
+// (layout/wide_node.hpp): the crossings of a block's four lanes at once (Ops::Triangles,
+// traverse/wide_ops.hpp), then hit_within on each in lane order as tmax shrinks, so that its hits
+// are exactly those of TriangleLeaf on the same references.
 #include <cstdint>
 
 #include "raycode/core/bits.hpp"
@@ -12,6 +12,7 @@
 #include "raycode/layout/wide_node.hpp"
 #include "raycode/traverse/tags.hpp"
 #include "raycode/traverse/triangle_leaf.hpp"
+#include "raycode/traverse/wide_ops.hpp"
 
 namespace raycode {
 
@@ -19,8 +20,7 @@ template <class HitKind, class CountKind, class Triangles>
 struct WideTriangleLeaf {
   const WideTriangles4* blocks;
   uint32_t block_count;
-  Triangles lanes;  // the per-ray edge test of four lanes
-  WatertightRay ray;
+  Triangles lanes;  // the per-ray crossing test of four lanes
   float tmin;
   Hit* hit;
   Counters<CountKind>* ctr;
@@ -38,10 +38,10 @@ struct WideTriangleLeaf {
         for (uint32_t lane = 0; lane < 4; ++lane) used += block.prim[lane] != kWideNoPrim;
         ctr->tri_test(used);
       }
-      for (uint32_t c = lanes.candidates(block, tmin, tmax); c != 0; c &= c - 1) {
+      WideCrossings x;
+      for (uint32_t c = lanes.cross(block, tmin, tmax, x); c != 0; c &= c - 1) {
         const uint32_t lane = lowest_bit(c);
-        if (!take_hit(intersect_triangle(block.triangle(lane), ray, tmin, tmax), block.prim[lane],
-                      tmax, hit))
+        if (!take_hit(hit_within(x.lane(lane), tmin, tmax), block.prim[lane], tmax, hit))
           continue;
         found = true;
         if (is_any_hit<HitKind>) return true;

@@ -13,12 +13,11 @@
 //   uint32_t intersect(const WideNode<N>& n, float tmin, float tmax, float* tnear) const
 //     the same by slot (bit s, tnear[s]).
 // A Triangles type, made once per ray from its WatertightRay:
-//   uint32_t candidates(const WideTriangles4& b, float tmin, float tmax) const
-//     the used lanes of b that intersect_triangle (geom/watertight.hpp) might hit in
-//     [tmin, tmax]: at least every lane whose float edge test is inside or undecided (an edge
-//     function of exactly zero) and whose ray-plane distance, computed as intersect_triangle
-//     computes it, lies in the interval. The exact test then runs on those lanes only, so the
-//     hits are intersect_triangle's.
+//   uint32_t cross(const WideTriangles4& b, float tmin, float tmax, WideCrossings& c) const
+//     the used lanes of b whose cross_triangle (geom/watertight.hpp) crosses with t in
+//     [tmin, tmax], bit by lane, and for each of those lanes c holds that crossing, bit for bit.
+//     The leaf then tests each against the interval as it shrinks (hit_within), so that its hits
+//     are exactly intersect_triangle's, lane by lane.
 #include <cstdint>
 
 #include "raycode/core/hd.hpp"
@@ -77,12 +76,37 @@ struct ScalarWideBoxes {
   }
 };
 
+// The crossings of a block's four lanes (Triangles::cross above), by lane.
+struct WideCrossings {
+  double t[4];
+  float v[4], w[4], det[4];
+  RAYCODE_HD TriangleCrossing lane(uint32_t l) const { return {t[l], v[l], w[l], det[l], true}; }
+  RAYCODE_HD void set(uint32_t l, const TriangleCrossing& x) {
+    t[l] = x.t;
+    v[l] = x.v;
+    w[l] = x.w;
+    det[l] = x.det;
+  }
+};
+
+// Whether crossing x lies in [tmin, tmax] (hit_within's interval test).
+RAYCODE_HD inline bool crosses_within(const TriangleCrossing& x, float tmin, float tmax) {
+  return x.crosses && x.t >= tmin && x.t <= tmax;
+}
+
 struct ScalarWideTriangles {
-  RAYCODE_HD explicit ScalarWideTriangles(const WatertightRay&) {}
-  RAYCODE_HD uint32_t candidates(const WideTriangles4& b, float, float) const {
+  WatertightRay ray;
+  RAYCODE_HD explicit ScalarWideTriangles(const WatertightRay& r) : ray(r) {}
+  RAYCODE_HD uint32_t cross(const WideTriangles4& b, float tmin, float tmax,
+                            WideCrossings& c) const {
     uint32_t lanes = 0;
-    for (uint32_t lane = 0; lane < 4; ++lane)
-      lanes |= (b.prim[lane] != kWideNoPrim ? 1u : 0u) << lane;
+    for (uint32_t lane = 0; lane < 4; ++lane) {
+      if (b.prim[lane] == kWideNoPrim) continue;
+      const TriangleCrossing x = cross_triangle(b.triangle(lane), ray);
+      if (!crosses_within(x, tmin, tmax)) continue;
+      c.set(lane, x);
+      lanes |= 1u << lane;
+    }
     return lanes;
   }
 };

@@ -67,6 +67,19 @@ RAYCODE_HD void traverse_wide_stack(const WideView<N> v, const Boxes& boxes, con
           word = n.child[s0];
           continue;
         }
+        if constexpr (is_any_hit<HitKind>) {
+          // Any hit ends the walk and tmax never shrinks before it, so the order is only a guess
+          // at which child holds an occluder: slot order, which costs no sort (Embree's
+          // occlusion traversal does not sort either).
+          word = n.child[s0];
+          for (; hits != 0; hits &= hits - 1) {
+            const uint32_t s = lowest_bit(hits);
+            RAYCODE_DCHECK(sp < kMaxDepth * (N - 1));
+            stack[sp++] = {n.child[s], tn[s]};
+            record_push(ctr);
+          }
+          continue;
+        }
         // Several: sorted nearest first (insertion sort of at most N; ties keep slot order).
         Entry e[N];
         uint32_t k = 0;
