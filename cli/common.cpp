@@ -226,6 +226,7 @@ Accel build_accel_cli(const Scene& scene, Builder builder, const std::vector<Met
   BuildOptions o;
   o.with_epo = with_epo;
   o.methods = methods;
+  o.cut_at_wide_leaves = wide_methods_only(methods);  // the CLI never adds layouts later
   return out_of_memory_is_error(fmt::format("building the {} BVH of {} triangles",
                                             builder_id(builder), scene.triangles.size()),
                                 [&] { return build_accel(scene, builder, o); });

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <functional>
 
 #include "raycode/core/error.hpp"
+#include "raycode/layout/wide_layout.hpp"
 #include "raycode/trace.hpp"
 #include "support.hpp"
 
@@ -100,6 +102,59 @@ TEST(AutoMethod, WideOnlyAccelKeepsHitsAndCounters) {
         EXPECT_EQ(wide.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
       }
   }
+}
+
+// BuildOptions::cut_at_wide_leaves: no node of at most 4 references is split, and the wide
+// layouts are those of the full build, bit for bit, on SAH and median trees (hits, counters and
+// bytes); on an SBVH they may differ where spatial splits would have grown such a node, and the
+// hits are brute's. Binary layouts are refused, at the build and later.
+TEST(AutoMethod, TreeCutAtWideLeavesKeepsTheWideLayouts) {
+  const Scene scene = make_procedural_scene("spheres", 30000);
+  const std::vector<Ray> rays = test::test_rays(scene, 2000);
+  for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+    const Accel all = build_accel(scene, b);
+    BuildOptions o;
+    o.methods = {Method::Wide8Stack, Method::Wide4Raycode};
+    o.cut_at_wide_leaves = true;
+    Accel cut = build_accel(scene, b, o);
+    const std::string name(builder_id(b));
+    EXPECT_TRUE(cut.cut_at_wide_leaves) << name;
+    const std::function<uint64_t(uint32_t)> refs_below = [&](uint32_t k) -> uint64_t {
+      const BinaryNode& n = cut.tree.nodes[k];
+      return n.is_leaf() ? n.ref_count : refs_below(n.child[0]) + refs_below(n.child[1]);
+    };
+    for (uint32_t k = 0; k < cut.tree.nodes.size(); ++k)
+      if (!cut.tree.nodes[k].is_leaf()) EXPECT_GT(refs_below(k), kWideLeafRefs) << name << k;
+    if (b == Builder::Sah) EXPECT_LT(cut.tree.nodes.size(), all.tree.nodes.size() * 7 / 10);
+    const std::vector<Hit> brute = test::brute_hits(all, rays);
+    for (Method m : o.methods)
+      for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
+        std::vector<Hit> h1(rays.size()), h2(rays.size());
+        std::vector<RayCounters> c1, c2;
+        trace(all, rays, h1, {.method = m, .mode = mode}, &c1);
+        trace(cut, rays, h2, {.method = m, .mode = mode}, &c2);
+        const std::string ctx = name + " " + std::string(method_id(m));
+        if (b == Builder::Sbvh) {  // brute's hits: the same t (closest), the same hit or miss
+          size_t differ = 0;
+          for (size_t i = 0; i < rays.size(); ++i)
+            differ += h2[i].is_hit() != brute[i].is_hit() ||
+                      (mode == HitMode::Closest && h2[i].t != brute[i].t);
+          EXPECT_EQ(differ, 0u) << ctx;
+          continue;
+        }
+        expect_same(h1, h2, ctx);
+        expect_same(c1, c2, ctx);
+        EXPECT_EQ(cut.layout_bytes(m), all.layout_bytes(m)) << ctx;
+        EXPECT_EQ(cut.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
+      }
+    EXPECT_THROW(add_layouts(cut, scene, {Method::StackDist}), Error) << name;
+    add_layouts(cut, scene, {Method::Wide4Stack});  // a wide one is made as ever
+    EXPECT_TRUE(has_layout(cut, Method::Wide4Stack)) << name;
+  }
+  BuildOptions mixed;
+  mixed.methods = {Method::Wide8Stack, Method::StackDist};
+  mixed.cut_at_wide_leaves = true;
+  EXPECT_THROW(build_accel(scene, Builder::Sah, mixed), Error);
 }
 
 }  // namespace

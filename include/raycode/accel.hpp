@@ -31,7 +31,18 @@ struct BuildOptions {
   // be traced from many threads at once. (Python's raycode.build makes auto's layout alone and
   // the others on first use: python/src/accel.cpp.)
   std::vector<Method> methods = all_methods();
+  // Stop the build at nodes of at most kWideLeafRefs (4) references, each of which the wide
+  // layouts make one leaf whatever lies below it (layout/wide_layout.hpp): the same wide layouts,
+  // bit for bit on SAH and median trees, from a tree of about 40% fewer nodes, so the build and
+  // the collapse take less time and memory. Only when every method is a wide one (an Error
+  // otherwise); such an accel holds no binary layout, add_layouts refuses one, and its stats
+  // are those of the cut tree. raycode trace, render and query make their accels so when every
+  // method they run is wide.
+  bool cut_at_wide_leaves = false;
 };
+
+// Whether every one of `methods` traverses a wide layout (and there is one).
+bool wide_methods_only(const std::vector<Method>& methods);
 
 struct Accel {
   Builder builder = Builder::Sah;
@@ -41,6 +52,7 @@ struct Accel {
   std::vector<Triangle> triangles;  // the scene's triangles, load order (brute; else empty)
   std::vector<Triangle> ref_tris;   // the triangle of each reference, in refs order
   std::vector<uint32_t> ref_prims;  // the prim id of each reference
+  bool cut_at_wide_leaves = false;  // built with BuildOptions::cut_at_wide_leaves
   // Every layout of the table (layout/layout_table.hpp), those asked for made: layouts[l]. A
   // layout past its limits is left empty, with the reason in layouts[l].unavailable.
   LayoutStores layouts;

@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "raycode/build/tree_stats.hpp"
 #include "raycode/core/error.hpp"
 #include "raycode/layout/layout_table.hpp"
+#include "raycode/layout/wide_layout.hpp"
 
 namespace raycode {
 
@@ -26,6 +28,14 @@ bool reads_ref_tris(const std::vector<Method>& methods) {
   for (Method m : methods)
     if (m != Method::Brute && wide_width(m) == 0) return true;
   return false;
+}
+
+// A builder config that never splits a node of at most kWideLeafRefs references
+// (BuildOptions::cut_at_wide_leaves): a node's split depends on its references only, so the
+// nodes above are those of the full build.
+SahConfig cut_at_wide_leaves(SahConfig c) {
+  c.min_leaf_refs = std::max(c.min_leaf_refs, std::min(kWideLeafRefs, c.max_leaf_refs));
+  return c;
 }
 
 // Frees a vector's memory, not only its elements.
@@ -97,12 +107,25 @@ void make_layouts(Accel& a, const Scene& scene, const std::vector<Method>& metho
 
 }  // namespace
 
+bool wide_methods_only(const std::vector<Method>& methods) {
+  for (Method m : methods)
+    if (wide_width(m) == 0) return false;
+  return !methods.empty();
+}
+
 void add_layouts(Accel& accel, const Scene& scene, const std::vector<Method>& methods) {
   for (Method m : methods)
     if (!is_known(m)) throw_unknown_method(m);
   if (scene.triangles.size() != accel.triangle_count)
     throw Error(fmt::format("add_layouts: the scene has {} triangles, the accel was built from {}",
                             scene.triangles.size(), accel.triangle_count));
+  if (accel.cut_at_wide_leaves)
+    for (Method m : methods)
+      if (wide_width(m) == 0 && !has_layout(accel, m))
+        throw Error(fmt::format(
+            "add_layouts: method '{}' is unavailable: this accel's tree stops at the wide leaves "
+            "(BuildOptions::cut_at_wide_leaves); build it again without that for other methods",
+            method_id(m)));
   make_layouts(accel, scene, methods, false);
 }
 
@@ -123,10 +146,21 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
   a.builder = builder;
   a.triangle_count = static_cast<uint32_t>(scene.triangles.size());
   const auto t0 = std::chrono::steady_clock::now();
+  const bool cut = options.cut_at_wide_leaves;
+  if (cut && !wide_methods_only(methods))
+    throw Error("BuildOptions::cut_at_wide_leaves needs methods that are all wide ones");
+  a.cut_at_wide_leaves = cut;
   switch (builder) {
-    case Builder::Sah: a.tree = build_sah(scene.triangles, options.sah); break;
+    case Builder::Sah:
+      a.tree = build_sah(scene.triangles, cut ? cut_at_wide_leaves(options.sah) : options.sah);
+      break;
     case Builder::Median: a.tree = build_median(scene.triangles, options.median); break;
-    case Builder::Sbvh: a.tree = build_sbvh(scene.triangles, options.sbvh); break;
+    case Builder::Sbvh: {
+      SbvhConfig sbvh = options.sbvh;
+      if (cut) sbvh.sah = cut_at_wide_leaves(sbvh.sah);
+      a.tree = build_sbvh(scene.triangles, sbvh);
+      break;
+    }
   }
   const auto t1 = std::chrono::steady_clock::now();
   validate(a.tree, a.triangle_count);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -207,7 +208,7 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
     const uint32_t k = todo.back();
     todo.pop_back();
     const BinaryNode& n = tree.nodes[k];
-    if (n.is_leaf() || refs[k] <= kLanes) {
+    if (n.is_leaf() || refs[k] <= kWideLeafRefs) {
       wide_leaves.push_back(k);
     } else {
       todo.push_back(n.child[1]);
@@ -282,11 +283,15 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
         throw Error("wide layouts: leaf references out of range");
       for (uint32_t r = n.first_ref; r < n.first_ref + n.ref_count; ++r) {
         bool seen = false;
-        if (refs[k] <= kLanes)
+        if (refs[k] <= kWideLeafRefs)
           for (uint32_t q : leaf_refs) seen = seen || ref_prims[q] == ref_prims[r];
         if (!seen) leaf_refs.push_back(r);
       }
     });
+    // Lanes by prim id: the leaf's lanes do not depend on how its subtree was split below it
+    // (BuildOptions::cut_at_wide_leaves gives the same blocks).
+    std::stable_sort(leaf_refs.begin(), leaf_refs.end(),
+                     [&](uint32_t x, uint32_t y) { return ref_prims[x] < ref_prims[y]; });
     const uint32_t n = uint32_t(leaf_refs.size());
     const uint32_t full = n / kLanes, tail = n % kLanes;
     // The tail (n mod 4 references) shares a block with other leaves' tails: a leaf of one

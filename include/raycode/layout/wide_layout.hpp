@@ -14,8 +14,11 @@
 
 namespace raycode {
 
+// A build-tree subtree of at most this many references is one wide leaf (one block of lanes).
+inline constexpr uint32_t kWideLeafRefs = 4;
+
 // The leaves of both wide layouts. A build-tree node is a wide leaf when it is a leaf or its
-// subtree holds at most 4 references (one block: testing four triangles costs one SIMD test, as
+// subtree holds at most kWideLeafRefs references (one block: testing four triangles costs one SIMD test, as
 // one does), and its parent is not; its references are those of the subtree's leaves in
 // depth-first order, each prim once. Each wide leaf, in depth-first order (child 0's subtree
 // first), becomes a run of ceil(refs / 4) blocks: refs / 4 full blocks and, for the refs mod 4
