@@ -165,23 +165,26 @@ Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, const Optima
   return c;
 }
 
-// Appends to `order` the slots of the cut under binary node k in raycode-geo's order for octant c.
-void geo_order(const BinaryTree& tree, const Collapse& c, uint32_t k, uint32_t octant,
-               std::vector<uint32_t>& order) {
+// The slots of the cut under binary node k in raycode-geo's order for octant c, appended to
+// order[count...]; geo_masks[j] is raycode_geo_mask of the children of c.opened[j], made once
+// per wide node for all 8 octants.
+void geo_order(const BinaryTree& tree, const Collapse& c, const uint32_t* geo_masks, uint32_t k,
+               uint32_t octant, uint32_t* order, uint32_t& count) {
   for (uint32_t s = 0; s < c.cut.size(); ++s)
     if (c.cut[s] == k) {
-      order.push_back(s);
+      order[count++] = s;
       return;
     }
+  uint32_t j = 0;
+  while (c.opened[j] != k) ++j;  // k is in the cut or opened
   const BinaryNode& n = tree.nodes[k];
-  const bool second_first =
-      (raycode_geo_mask(tree.nodes[n.child[0]].box, tree.nodes[n.child[1]].box) >> octant) & 1u;
-  geo_order(tree, c, n.child[second_first ? 1 : 0], octant, order);
-  geo_order(tree, c, n.child[second_first ? 0 : 1], octant, order);
+  const bool second_first = (geo_masks[j] >> octant) & 1u;
+  geo_order(tree, c, geo_masks, n.child[second_first ? 1 : 0], octant, order, count);
+  geo_order(tree, c, geo_masks, n.child[second_first ? 0 : 1], octant, order, count);
 }
 
 template <uint32_t N>
-void set_order(WideNode<N>& node, uint32_t octant, const std::vector<uint32_t>& slots) {
+void set_order(WideNode<N>& node, uint32_t octant, const uint32_t* slots) {
   constexpr uint32_t bits = kWideSlotBits<N>;
   for (uint32_t p = 0; p < N; ++p) {
     const uint32_t bit = (octant * N + p) * bits;
@@ -369,14 +372,19 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
     }
     for (uint32_t a = 0; a < 6; ++a)
       for (uint32_t s = 0; s < N; ++s) node.bounds[a][s] = bounds[a][s];
+    uint32_t geo_masks[N];
+    for (uint32_t j = 0; j < c.opened.size(); ++j) {
+      const BinaryNode& o = tree.nodes[c.opened[j]];
+      geo_masks[j] = raycode_geo_mask(tree.nodes[o.child[0]].box, tree.nodes[o.child[1]].box);
+    }
     for (uint32_t oct = 0; oct < 8; ++oct) {
-      std::vector<uint32_t> slots;
+      uint32_t slots[N], count = 0;
       if (c.opened.empty()) {
-        slots.push_back(0);
+        slots[count++] = 0;
       } else {
-        geo_order(tree, c, it.src, oct, slots);
+        geo_order(tree, c, geo_masks, it.src, oct, slots, count);
       }
-      for (uint32_t s = uint32_t(c.cut.size()); s < N; ++s) slots.push_back(s);
+      for (uint32_t s = uint32_t(c.cut.size()); s < N; ++s) slots[count++] = s;
       set_order(node, oct, slots);
     }
   }
