@@ -59,3 +59,27 @@ TEST(CliAuto, TraceRecordsTheChosenMethod) {
   EXPECT_EQ(nlohmann::json::parse(slurp(stats))["method"],
             std::string(method_id(choose_method(WideIsa::Scalar).method)));
 }
+
+// A trace whose methods are all wide builds a tree cut at the wide leaves and says so in its
+// stats; with a binary method among them the tree is whole; the wide hits are the same (SAH).
+TEST(CliAuto, WideOnlyTraceCutsTheTreeAndSaysSo) {
+  const fs::path dir = test::temp_dir("cli_cut");
+  const fs::path rays = dir / "rays.npy";
+  ASSERT_EQ(run_cli(fmt::format("rays proc:atrium --kind diffuse --width 32 --height 32 --out {}", q(rays)), dir).rc,
+            0);
+  const auto trace = [&](const std::string& methods, const std::string& tag) {
+    const RunResult r = run_cli(fmt::format("trace --scene proc:atrium --rays {} --repeat 1 --method {} --out {} "
+                                            "--stats {}",
+                                            q(rays), methods, q(dir / (tag + ".npy")), q(dir / (tag + ".json"))),
+                                dir);
+    EXPECT_EQ(r.rc, 0) << r.err;
+  };
+  trace("wide8-stack", "cut");
+  trace("wide8-stack,stack-dist", "whole");
+  const nlohmann::json cut = nlohmann::json::parse(slurp(dir / "cut.json"));
+  EXPECT_EQ(cut["tree_cut_at_wide_leaves"], true);
+  const nlohmann::json whole = nlohmann::json::parse(slurp(dir / "whole.json"));
+  ASSERT_TRUE(whole.is_array());
+  for (const auto& row : whole) EXPECT_FALSE(row.contains("tree_cut_at_wide_leaves"));
+  EXPECT_EQ(raw(read_hits_npy(dir / "cut.npy")), raw(read_hits_npy(dir / "whole.wide8-stack.npy")));
+}

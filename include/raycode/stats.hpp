@@ -47,6 +47,7 @@ struct RunStats {
   uint64_t triangle_bytes = 0;  // bytes of the triangle data it reads (Accel::triangle_bytes)
   std::string isa;              // the wide methods' instruction set (WideIsa); empty for others
   std::optional<double> collapse_ms;  // the wide methods: Accel::layout_ms (blocks + collapse)
+  bool tree_cut_at_wide_leaves = false;  // Accel::cut_at_wide_leaves
   double sah_cost = 0;
   std::optional<double> epo;
   std::optional<CounterSummary> counters;

@@ -76,6 +76,7 @@ RunStats accel_run_stats(const Accel& a, Method m, bool with_epo) {
   }
   s.refs = a.stats.refs;
   s.sah_cost = a.stats.sah_cost;
+  s.tree_cut_at_wide_leaves = a.cut_at_wide_leaves;
   if (with_epo) s.epo = a.stats.epo;
   return s;
 }
@@ -115,6 +116,7 @@ nlohmann::json to_json(const RunStats& s) {
   if (!s.method_requested.empty()) j["method_requested"] = s.method_requested;
   if (s.epo) j["epo"] = *s.epo;
   if (s.collapse_ms) j["collapse_ms"] = *s.collapse_ms;
+  if (s.tree_cut_at_wide_leaves) j["tree_cut_at_wide_leaves"] = true;
   if (s.counters) j["counters"] = to_json(*s.counters);
   return j;
 }
