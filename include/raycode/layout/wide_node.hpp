@@ -44,6 +44,14 @@ RAYCODE_HD constexpr uint32_t wide_leaf_count(uint32_t word) {
 template <uint32_t N>
 inline constexpr uint32_t kWideSlotBits = N == 4 ? 2 : 3;
 
+// The order word (WideNode::order_word) that lists the slots in slot order: position p holds p.
+template <uint32_t N>
+inline constexpr uint32_t kWideSlotOrder = [] {
+  uint32_t w = 0;
+  for (uint32_t p = 0; p < N; ++p) w |= p << (kWideSlotBits<N> * p);
+  return w;
+}();
+
 // N = 4: 128 bytes (two cache lines); N = 8: 256 bytes (four). Byte offsets for N = 4 / N = 8:
 //     0 / 0    float lo_x[N], then hi_x, lo_y, hi_y, lo_z, hi_z at +4N bytes each: child boxes
 //                    by axis (a ray reads the near plane of an axis at lo or hi by its sign)

@@ -102,15 +102,27 @@ RAYCODE_HD void traverse_wide_raycode(const WideView<N> v, const Boxes& boxes, c
   // [depth - held, depth).
   uint32_t ring[kWideLevels];
 
+  // The order of a node's children: the octant order of its ray code for closest hits; for any
+  // hit, slot order (wide_stack.hpp says why): the walk needs only that each node's order is
+  // fixed for the ray.
   const auto test = [&](uint32_t k) {
     RAYCODE_DCHECK(k < v.node_count);
     ctr.node_visit();
     record_fetch(ctr, k);
     count_wide_box_tests(v.nodes[k], k, ray, tmin, tmax, ctr);
-    return boxes.intersect_ordered(v.nodes[k], tmin, tmax, tn);
+    if constexpr (is_any_hit<HitKind>)
+      return boxes.intersect(v.nodes[k], tmin, tmax, tn);
+    else
+      return boxes.intersect_ordered(v.nodes[k], tmin, tmax, tn);
+  };
+  const auto order_of = [&](uint32_t k) {
+    if constexpr (is_any_hit<HitKind>)
+      return kWideSlotOrder<N>;
+    else
+      return v.nodes[k].order_word(code);
   };
   uint32_t mask = test(0);
-  uint32_t order = v.nodes[0].order_word(code);
+  uint32_t order = order_of(0);
   for (;;) {
     if (mask != 0) {
       if (--steps == 0) return;
@@ -172,7 +184,7 @@ RAYCODE_HD void traverse_wide_raycode(const WideView<N> v, const Boxes& boxes, c
       ++depth;
       node = w;
       mask = test(node);
-      order = v.nodes[node].order_word(code);
+      order = order_of(node);
       have_tn = fresh = true;
       continue;
     }
@@ -196,7 +208,7 @@ RAYCODE_HD void traverse_wide_raycode(const WideView<N> v, const Boxes& boxes, c
       ctr.parent_step();
     }
     depth -= hops;
-    order = v.nodes[node].order_word(code);
+    order = order_of(node);
     if (live != 0) {
       mask = uint32_t((trail >> (N * level)) & kLevelMask);
       bound = uint32_t((level < 4 ? bounds_lo >> (16 * level) : bounds_hi >> (16 * (level - 4))) &
