@@ -78,19 +78,23 @@ struct Collapse {
 // split of its binary children over N slots. The wide leaves are fixed (make_wide_leaves), so
 // every cut pays the same for them, and the cost is the surface area of the wide nodes (the
 // SAH's node term: one SIMD test of all children per node entered).
+// Only the binary nodes the collapse may open (inner, not inside a wide leaf) have a row of
+// costs; every other node reads row 0, all zeros: a wide leaf costs the same in every cut, and
+// its choices 0 make it one child.
 struct OptimalCollapse {
   uint32_t width = 0;
-  std::vector<double> best;     // [k * width + i - 1]
-  std::vector<uint8_t> choice;  // [k * width + i - 1], i >= 2: 0 = as i - 1, s = s | i - s
-  std::vector<uint8_t> split;   // [k]: the split s | width - s of k's own wide node
+  std::vector<uint32_t> row;    // [k]: k's row of best, choice and split (0: none)
+  std::vector<double> best;     // [row * width + i - 1]
+  std::vector<uint8_t> choice;  // [row * width + i - 1], i >= 2: 0 = as i - 1, s = s | i - s
+  std::vector<uint8_t> split;   // [row]: the split s | width - s of k's own wide node
+  uint8_t choice_of(uint32_t k, uint32_t i) const { return choice[size_t(row[k]) * width + i - 1]; }
 };
 
 OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t width) {
   OptimalCollapse o;
   o.width = width;
-  o.best.assign(tree.nodes.size() * width, 0.0);
-  o.choice.assign(tree.nodes.size() * width, 0);
-  o.split.assign(tree.nodes.size(), 0);
+  o.row.assign(tree.nodes.size(), 0);
+  o.split.push_back(0);  // row 0: the nodes the collapse never opens
   std::vector<uint32_t> order, todo{0};
   while (!todo.empty()) {
     const uint32_t k = todo.back();
@@ -99,20 +103,21 @@ OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leave
     order.push_back(k);
     const BinaryNode& n = tree_node_at(tree, k, "wide layouts");
     if (leaves.block_count[k] == 0 && !n.is_leaf()) {
+      o.row[k] = uint32_t(o.split.size());
+      o.split.push_back(0);
       todo.push_back(n.child[1]);
       todo.push_back(n.child[0]);
     }
   }
+  o.best.assign(o.split.size() * width, 0.0);
+  o.choice.assign(o.split.size() * width, 0);
   for (size_t q = order.size(); q-- > 0;) {  // reverse pre-order: children first
-    const uint32_t k = order[q];
+    const uint32_t k = order[q], r = o.row[k];
+    if (r == 0) continue;  // a wide leaf
     const BinaryNode& n = tree.nodes[k];
-    double* b = &o.best[size_t(k) * width];
-    if (leaves.block_count[k] != 0 || n.is_leaf()) {
-      for (uint32_t i = 0; i < width; ++i) b[i] = 0.0;
-      continue;
-    }
-    const double* b0 = &o.best[size_t(n.child[0]) * width];
-    const double* b1 = &o.best[size_t(n.child[1]) * width];
+    double* b = &o.best[size_t(r) * width];
+    const double* b0 = &o.best[size_t(o.row[n.child[0]]) * width];
+    const double* b1 = &o.best[size_t(o.row[n.child[1]]) * width];
     // dist(i): both children over i slots, the first taking s of them.
     const auto dist = [&](uint32_t i, uint8_t& at) {
       double m = INFINITY;
@@ -123,14 +128,14 @@ OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leave
         }
       return m;
     };
-    b[0] = double(n.box.area()) + dist(width, o.split[k]);
+    b[0] = double(n.box.area()) + dist(width, o.split[r]);
     for (uint32_t i = 2; i <= width; ++i) {
       uint8_t at = 0;
       const double d = dist(i, at);
       b[i - 1] = b[i - 2];
       if (d < b[i - 1]) {
         b[i - 1] = d;
-        o.choice[size_t(k) * width + i - 1] = at;
+        o.choice[size_t(r) * width + i - 1] = at;
       }
     }
   }
@@ -139,12 +144,12 @@ OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leave
 
 // Appends to c the roots of binary subtree k as at most i children (best(k, i)'s cut).
 void take(const BinaryTree& tree, const OptimalCollapse& o, uint32_t k, uint32_t i, Collapse& c) {
-  while (i >= 2 && o.choice[size_t(k) * o.width + i - 1] == 0) --i;
+  while (i >= 2 && o.choice_of(k, i) == 0) --i;
   if (i < 2) {
     c.cut.push_back(k);
     return;
   }
-  const uint32_t s = o.choice[size_t(k) * o.width + i - 1];
+  const uint32_t s = o.choice_of(k, i);
   c.opened.push_back(k);
   take(tree, o, tree.nodes[k].child[0], s, c);
   take(tree, o, tree.nodes[k].child[1], i - s, c);
@@ -159,7 +164,7 @@ Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, const Optima
     return c;
   }
   c.opened = {root};
-  const uint32_t s = o.split[root];
+  const uint32_t s = o.split[o.row[root]];
   take(tree, o, r.child[0], s, c);
   take(tree, o, r.child[1], o.width - s, c);
   return c;
