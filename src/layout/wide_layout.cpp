@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -77,19 +78,23 @@ struct Collapse {
 // split of its binary children over N slots. The wide leaves are fixed (make_wide_leaves), so
 // every cut pays the same for them, and the cost is the surface area of the wide nodes (the
 // SAH's node term: one SIMD test of all children per node entered).
+// Only the binary nodes the collapse may open (inner, not inside a wide leaf) have a row of
+// costs; every other node reads row 0, all zeros: a wide leaf costs the same in every cut, and
+// its choices 0 make it one child.
 struct OptimalCollapse {
   uint32_t width = 0;
-  std::vector<double> best;     // [k * width + i - 1]
-  std::vector<uint8_t> choice;  // [k * width + i - 1], i >= 2: 0 = as i - 1, s = s | i - s
-  std::vector<uint8_t> split;   // [k]: the split s | width - s of k's own wide node
+  std::vector<uint32_t> row;    // [k]: k's row of best, choice and split (0: none)
+  std::vector<double> best;     // [row * width + i - 1]
+  std::vector<uint8_t> choice;  // [row * width + i - 1], i >= 2: 0 = as i - 1, s = s | i - s
+  std::vector<uint8_t> split;   // [row]: the split s | width - s of k's own wide node
+  uint8_t choice_of(uint32_t k, uint32_t i) const { return choice[size_t(row[k]) * width + i - 1]; }
 };
 
 OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leaves, uint32_t width) {
   OptimalCollapse o;
   o.width = width;
-  o.best.assign(tree.nodes.size() * width, 0.0);
-  o.choice.assign(tree.nodes.size() * width, 0);
-  o.split.assign(tree.nodes.size(), 0);
+  o.row.assign(tree.nodes.size(), 0);
+  o.split.push_back(0);  // row 0: the nodes the collapse never opens
   std::vector<uint32_t> order, todo{0};
   while (!todo.empty()) {
     const uint32_t k = todo.back();
@@ -98,20 +103,21 @@ OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leave
     order.push_back(k);
     const BinaryNode& n = tree_node_at(tree, k, "wide layouts");
     if (leaves.block_count[k] == 0 && !n.is_leaf()) {
+      o.row[k] = uint32_t(o.split.size());
+      o.split.push_back(0);
       todo.push_back(n.child[1]);
       todo.push_back(n.child[0]);
     }
   }
+  o.best.assign(o.split.size() * width, 0.0);
+  o.choice.assign(o.split.size() * width, 0);
   for (size_t q = order.size(); q-- > 0;) {  // reverse pre-order: children first
-    const uint32_t k = order[q];
+    const uint32_t k = order[q], r = o.row[k];
+    if (r == 0) continue;  // a wide leaf
     const BinaryNode& n = tree.nodes[k];
-    double* b = &o.best[size_t(k) * width];
-    if (leaves.block_count[k] != 0 || n.is_leaf()) {
-      for (uint32_t i = 0; i < width; ++i) b[i] = 0.0;
-      continue;
-    }
-    const double* b0 = &o.best[size_t(n.child[0]) * width];
-    const double* b1 = &o.best[size_t(n.child[1]) * width];
+    double* b = &o.best[size_t(r) * width];
+    const double* b0 = &o.best[size_t(o.row[n.child[0]]) * width];
+    const double* b1 = &o.best[size_t(o.row[n.child[1]]) * width];
     // dist(i): both children over i slots, the first taking s of them.
     const auto dist = [&](uint32_t i, uint8_t& at) {
       double m = INFINITY;
@@ -122,14 +128,14 @@ OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leave
         }
       return m;
     };
-    b[0] = double(n.box.area()) + dist(width, o.split[k]);
+    b[0] = double(n.box.area()) + dist(width, o.split[r]);
     for (uint32_t i = 2; i <= width; ++i) {
       uint8_t at = 0;
       const double d = dist(i, at);
       b[i - 1] = b[i - 2];
       if (d < b[i - 1]) {
         b[i - 1] = d;
-        o.choice[size_t(k) * width + i - 1] = at;
+        o.choice[size_t(r) * width + i - 1] = at;
       }
     }
   }
@@ -138,12 +144,12 @@ OptimalCollapse optimal_collapse(const BinaryTree& tree, const WideLeaves& leave
 
 // Appends to c the roots of binary subtree k as at most i children (best(k, i)'s cut).
 void take(const BinaryTree& tree, const OptimalCollapse& o, uint32_t k, uint32_t i, Collapse& c) {
-  while (i >= 2 && o.choice[size_t(k) * o.width + i - 1] == 0) --i;
+  while (i >= 2 && o.choice_of(k, i) == 0) --i;
   if (i < 2) {
     c.cut.push_back(k);
     return;
   }
-  const uint32_t s = o.choice[size_t(k) * o.width + i - 1];
+  const uint32_t s = o.choice_of(k, i);
   c.opened.push_back(k);
   take(tree, o, tree.nodes[k].child[0], s, c);
   take(tree, o, tree.nodes[k].child[1], i - s, c);
@@ -158,29 +164,32 @@ Collapse collapse(const BinaryTree& tree, const WideLeaves& leaves, const Optima
     return c;
   }
   c.opened = {root};
-  const uint32_t s = o.split[root];
+  const uint32_t s = o.split[o.row[root]];
   take(tree, o, r.child[0], s, c);
   take(tree, o, r.child[1], o.width - s, c);
   return c;
 }
 
-// Appends to `order` the slots of the cut under binary node k in raycode-geo's order for octant c.
-void geo_order(const BinaryTree& tree, const Collapse& c, uint32_t k, uint32_t octant,
-               std::vector<uint32_t>& order) {
+// The slots of the cut under binary node k in raycode-geo's order for octant c, appended to
+// order[count...]; geo_masks[j] is raycode_geo_mask of the children of c.opened[j], made once
+// per wide node for all 8 octants.
+void geo_order(const BinaryTree& tree, const Collapse& c, const uint32_t* geo_masks, uint32_t k,
+               uint32_t octant, uint32_t* order, uint32_t& count) {
   for (uint32_t s = 0; s < c.cut.size(); ++s)
     if (c.cut[s] == k) {
-      order.push_back(s);
+      order[count++] = s;
       return;
     }
+  uint32_t j = 0;
+  while (c.opened[j] != k) ++j;  // k is in the cut or opened
   const BinaryNode& n = tree.nodes[k];
-  const bool second_first =
-      (raycode_geo_mask(tree.nodes[n.child[0]].box, tree.nodes[n.child[1]].box) >> octant) & 1u;
-  geo_order(tree, c, n.child[second_first ? 1 : 0], octant, order);
-  geo_order(tree, c, n.child[second_first ? 0 : 1], octant, order);
+  const bool second_first = (geo_masks[j] >> octant) & 1u;
+  geo_order(tree, c, geo_masks, n.child[second_first ? 1 : 0], octant, order, count);
+  geo_order(tree, c, geo_masks, n.child[second_first ? 0 : 1], octant, order, count);
 }
 
 template <uint32_t N>
-void set_order(WideNode<N>& node, uint32_t octant, const std::vector<uint32_t>& slots) {
+void set_order(WideNode<N>& node, uint32_t octant, const uint32_t* slots) {
   constexpr uint32_t bits = kWideSlotBits<N>;
   for (uint32_t p = 0; p < N; ++p) {
     const uint32_t bit = (octant * N + p) * bits;
@@ -207,7 +216,7 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
     const uint32_t k = todo.back();
     todo.pop_back();
     const BinaryNode& n = tree.nodes[k];
-    if (n.is_leaf() || refs[k] <= kLanes) {
+    if (n.is_leaf() || refs[k] <= kWideLeafRefs) {
       wide_leaves.push_back(k);
     } else {
       todo.push_back(n.child[1]);
@@ -282,11 +291,15 @@ WideLeaves make_wide_leaves(const BinaryTree& tree, std::span<const Triangle> re
         throw Error("wide layouts: leaf references out of range");
       for (uint32_t r = n.first_ref; r < n.first_ref + n.ref_count; ++r) {
         bool seen = false;
-        if (refs[k] <= kLanes)
+        if (refs[k] <= kWideLeafRefs)
           for (uint32_t q : leaf_refs) seen = seen || ref_prims[q] == ref_prims[r];
         if (!seen) leaf_refs.push_back(r);
       }
     });
+    // Lanes by prim id: the leaf's lanes do not depend on how its subtree was split below it
+    // (BuildOptions::cut_at_wide_leaves gives the same blocks).
+    std::stable_sort(leaf_refs.begin(), leaf_refs.end(),
+                     [&](uint32_t x, uint32_t y) { return ref_prims[x] < ref_prims[y]; });
     const uint32_t n = uint32_t(leaf_refs.size());
     const uint32_t full = n / kLanes, tail = n % kLanes;
     // The tail (n mod 4 references) shares a block with other leaves' tails: a leaf of one
@@ -364,14 +377,19 @@ NodeArray<WideNode<N>> make_wide_layout(const BinaryTree& tree, const WideLeaves
     }
     for (uint32_t a = 0; a < 6; ++a)
       for (uint32_t s = 0; s < N; ++s) node.bounds[a][s] = bounds[a][s];
+    uint32_t geo_masks[N];
+    for (uint32_t j = 0; j < c.opened.size(); ++j) {
+      const BinaryNode& o = tree.nodes[c.opened[j]];
+      geo_masks[j] = raycode_geo_mask(tree.nodes[o.child[0]].box, tree.nodes[o.child[1]].box);
+    }
     for (uint32_t oct = 0; oct < 8; ++oct) {
-      std::vector<uint32_t> slots;
+      uint32_t slots[N], count = 0;
       if (c.opened.empty()) {
-        slots.push_back(0);
+        slots[count++] = 0;
       } else {
-        geo_order(tree, c, it.src, oct, slots);
+        geo_order(tree, c, geo_masks, it.src, oct, slots, count);
       }
-      for (uint32_t s = uint32_t(c.cut.size()); s < N; ++s) slots.push_back(s);
+      for (uint32_t s = uint32_t(c.cut.size()); s < N; ++s) slots[count++] = s;
       set_order(node, oct, slots);
     }
   }
