@@ -77,6 +77,17 @@ TEST(AutoMethod, TracesAsTheChosenMethod) {
   }
 }
 
+// The hits and counters of `a` over rays with method m in mode.
+struct Traced {
+  std::vector<Hit> hits;
+  std::vector<RayCounters> counters;
+};
+Traced traced(const Accel& a, const std::vector<Ray>& rays, Method m, HitMode mode) {
+  Traced t{std::vector<Hit>(rays.size()), {}};
+  trace(a, rays, t.hits, {.method = m, .mode = mode}, &t.counters);
+  return t;
+}
+
 // A wide-only accel drops the per-reference triangles once its leaf blocks exist; what it
 // traces is the same, bit for bit, counters included, for every builder.
 TEST(AutoMethod, WideOnlyAccelKeepsHitsAndCounters) {
@@ -92,13 +103,10 @@ TEST(AutoMethod, WideOnlyAccelKeepsHitsAndCounters) {
     EXPECT_EQ(wide.stats.sah_cost, all.stats.sah_cost) << builder_id(b);
     for (Method m : o.methods)
       for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
-        std::vector<Hit> h1(rays.size()), h2(rays.size());
-        std::vector<RayCounters> c1, c2;
-        trace(all, rays, h1, {.method = m, .mode = mode}, &c1);
-        trace(wide, rays, h2, {.method = m, .mode = mode}, &c2);
+        const Traced t1 = traced(all, rays, m, mode), t2 = traced(wide, rays, m, mode);
         const std::string ctx = std::string(builder_id(b)) + " " + std::string(method_id(m));
-        expect_same(h1, h2, ctx);
-        expect_same(c1, c2, ctx);
+        expect_same(t1.hits, t2.hits, ctx);
+        expect_same(t1.counters, t2.counters, ctx);
         EXPECT_EQ(wide.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
       }
   }
@@ -129,21 +137,18 @@ TEST(AutoMethod, TreeCutAtWideLeavesKeepsTheWideLayouts) {
     const std::vector<Hit> brute = test::brute_hits(all, rays);
     for (Method m : o.methods)
       for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
-        std::vector<Hit> h1(rays.size()), h2(rays.size());
-        std::vector<RayCounters> c1, c2;
-        trace(all, rays, h1, {.method = m, .mode = mode}, &c1);
-        trace(cut, rays, h2, {.method = m, .mode = mode}, &c2);
+        const Traced t1 = traced(all, rays, m, mode), t2 = traced(cut, rays, m, mode);
         const std::string ctx = name + " " + std::string(method_id(m));
         if (b == Builder::Sbvh) {  // brute's hits: the same t (closest), the same hit or miss
           size_t differ = 0;
           for (size_t i = 0; i < rays.size(); ++i)
-            differ += h2[i].is_hit() != brute[i].is_hit() ||
-                      (mode == HitMode::Closest && h2[i].t != brute[i].t);
+            differ += t2.hits[i].is_hit() != brute[i].is_hit() ||
+                      (mode == HitMode::Closest && t2.hits[i].t != brute[i].t);
           EXPECT_EQ(differ, 0u) << ctx;
           continue;
         }
-        expect_same(h1, h2, ctx);
-        expect_same(c1, c2, ctx);
+        expect_same(t1.hits, t2.hits, ctx);
+        expect_same(t1.counters, t2.counters, ctx);
         EXPECT_EQ(cut.layout_bytes(m), all.layout_bytes(m)) << ctx;
         EXPECT_EQ(cut.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
       }
