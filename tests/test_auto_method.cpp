@@ -89,43 +89,26 @@ Traced traced(const Accel& a, const std::vector<Ray>& rays, Method m, HitMode mo
 }
 
 // A wide-only accel drops the per-reference triangles once its leaf blocks exist; what it
-// traces is the same, bit for bit, counters included, for every builder.
-TEST(AutoMethod, WideOnlyAccelKeepsHitsAndCounters) {
+// traces is the same, bit for bit, counters included, for every builder. With
+// BuildOptions::cut_at_wide_leaves, no node of at most 4 references is split, and the wide
+// layouts are those of the full build, bit for bit, on SAH and median trees (hits, counters and
+// bytes); on an SBVH they may differ where spatial splits would have grown such a node, and the
+// hits are brute's. Binary layouts are refused, at the build and later.
+TEST(AutoMethod, WideOnlyAccelsKeepTheWideLayouts) {
   const Scene scene = make_procedural_scene("spheres", 30000);
   const std::vector<Ray> rays = test::test_rays(scene, 2000);
   for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
+    const std::string name(builder_id(b));
     const Accel all = build_accel(scene, b);
     BuildOptions o;
     o.methods = {Method::Wide8Stack, Method::Wide4Raycode};
     const Accel wide = build_accel(scene, b, o);
-    EXPECT_TRUE(wide.ref_tris.empty() && wide.ref_prims.empty()) << builder_id(b);
-    EXPECT_FALSE(all.ref_tris.empty()) << builder_id(b);
-    EXPECT_EQ(wide.stats.sah_cost, all.stats.sah_cost) << builder_id(b);
-    for (Method m : o.methods)
-      for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
-        const Traced t1 = traced(all, rays, m, mode), t2 = traced(wide, rays, m, mode);
-        const std::string ctx = std::string(builder_id(b)) + " " + std::string(method_id(m));
-        expect_same(t1.hits, t2.hits, ctx);
-        expect_same(t1.counters, t2.counters, ctx);
-        EXPECT_EQ(wide.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
-      }
-  }
-}
-
-// BuildOptions::cut_at_wide_leaves: no node of at most 4 references is split, and the wide
-// layouts are those of the full build, bit for bit, on SAH and median trees (hits, counters and
-// bytes); on an SBVH they may differ where spatial splits would have grown such a node, and the
-// hits are brute's. Binary layouts are refused, at the build and later.
-TEST(AutoMethod, TreeCutAtWideLeavesKeepsTheWideLayouts) {
-  const Scene scene = make_procedural_scene("spheres", 30000);
-  const std::vector<Ray> rays = test::test_rays(scene, 2000);
-  for (Builder b : {Builder::Sah, Builder::Median, Builder::Sbvh}) {
-    const Accel all = build_accel(scene, b);
-    BuildOptions o;
-    o.methods = {Method::Wide8Stack, Method::Wide4Raycode};
     o.cut_at_wide_leaves = true;
     Accel cut = build_accel(scene, b, o);
-    const std::string name(builder_id(b));
+    EXPECT_TRUE(wide.ref_tris.empty() && wide.ref_prims.empty()) << name;
+    EXPECT_FALSE(all.ref_tris.empty()) << name;
+    EXPECT_EQ(wide.stats.sah_cost, all.stats.sah_cost) << name;
+    EXPECT_FALSE(wide.cut_at_wide_leaves) << name;
     EXPECT_TRUE(cut.cut_at_wide_leaves) << name;
     const std::function<uint64_t(uint32_t)> refs_below = [&](uint32_t k) -> uint64_t {
       const BinaryNode& n = cut.tree.nodes[k];
@@ -137,18 +120,22 @@ TEST(AutoMethod, TreeCutAtWideLeavesKeepsTheWideLayouts) {
     const std::vector<Hit> brute = test::brute_hits(all, rays);
     for (Method m : o.methods)
       for (HitMode mode : {HitMode::Closest, HitMode::Any}) {
-        const Traced t1 = traced(all, rays, m, mode), t2 = traced(cut, rays, m, mode);
+        const Traced t1 = traced(all, rays, m, mode), t2 = traced(wide, rays, m, mode),
+                     t3 = traced(cut, rays, m, mode);
         const std::string ctx = name + " " + std::string(method_id(m));
+        expect_same(t1.hits, t2.hits, ctx);
+        expect_same(t1.counters, t2.counters, ctx);
+        EXPECT_EQ(wide.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
         if (b == Builder::Sbvh) {  // brute's hits: the same t (closest), the same hit or miss
           size_t differ = 0;
           for (size_t i = 0; i < rays.size(); ++i)
-            differ += t2.hits[i].is_hit() != brute[i].is_hit() ||
-                      (mode == HitMode::Closest && t2.hits[i].t != brute[i].t);
-          EXPECT_EQ(differ, 0u) << ctx;
+            differ += t3.hits[i].is_hit() != brute[i].is_hit() ||
+                      (mode == HitMode::Closest && t3.hits[i].t != brute[i].t);
+          EXPECT_EQ(differ, 0u) << ctx << " cut";
           continue;
         }
-        expect_same(t1.hits, t2.hits, ctx);
-        expect_same(t1.counters, t2.counters, ctx);
+        expect_same(t1.hits, t3.hits, ctx + " cut");
+        expect_same(t1.counters, t3.counters, ctx + " cut");
         EXPECT_EQ(cut.layout_bytes(m), all.layout_bytes(m)) << ctx;
         EXPECT_EQ(cut.triangle_bytes(m), all.triangle_bytes(m)) << ctx;
       }

@@ -30,11 +30,11 @@ bool reads_ref_tris(const std::vector<Method>& methods) {
   return false;
 }
 
-// A builder config that never splits a node of at most kWideLeafRefs references
-// (BuildOptions::cut_at_wide_leaves): a node's split depends on its references only, so the
-// nodes above are those of the full build.
-SahConfig cut_at_wide_leaves(SahConfig c) {
-  c.min_leaf_refs = std::max(c.min_leaf_refs, std::min(kWideLeafRefs, c.max_leaf_refs));
+// The builder config c, or with `cut` (BuildOptions::cut_at_wide_leaves) one that never splits a
+// node of at most kWideLeafRefs references: a node's split depends on its references only, so
+// the nodes above are those of the full build.
+SahConfig leaf_floor(SahConfig c, bool cut) {
+  if (cut) c.min_leaf_refs = std::max(c.min_leaf_refs, std::min(kWideLeafRefs, c.max_leaf_refs));
   return c;
 }
 
@@ -151,13 +151,11 @@ Accel build_accel(const Scene& scene, Builder builder, const BuildOptions& optio
     throw Error("BuildOptions::cut_at_wide_leaves needs methods that are all wide ones");
   a.cut_at_wide_leaves = cut;
   switch (builder) {
-    case Builder::Sah:
-      a.tree = build_sah(scene.triangles, cut ? cut_at_wide_leaves(options.sah) : options.sah);
-      break;
+    case Builder::Sah: a.tree = build_sah(scene.triangles, leaf_floor(options.sah, cut)); break;
     case Builder::Median: a.tree = build_median(scene.triangles, options.median); break;
     case Builder::Sbvh: {
       SbvhConfig sbvh = options.sbvh;
-      if (cut) sbvh.sah = cut_at_wide_leaves(sbvh.sah);
+      sbvh.sah = leaf_floor(sbvh.sah, cut);
       a.tree = build_sbvh(scene.triangles, sbvh);
       break;
     }

@@ -220,13 +220,8 @@ struct SimdWideTriangles {
       _mm_storeu_ps(c.w, w);
       _mm_storeu_ps(c.det, det);
     }
-    for (uint32_t e = exact; e != 0; e &= e - 1) {
-      const uint32_t lane = lowest_bit(e);
-      const TriangleCrossing xl = cross_triangle(b.triangle(lane), ray);
-      if (!crosses_within(xl, tmin, tmax)) continue;
-      c.set(lane, xl);
-      lanes |= 1u << lane;
-    }
+    for (uint32_t e = exact; e != 0; e &= e - 1)
+      lanes |= cross_lane(b, lowest_bit(e), ray, tmin, tmax, c);
     return lanes;
   }
 };

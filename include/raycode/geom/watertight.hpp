@@ -91,11 +91,16 @@ RAYCODE_HD inline TriangleCrossing cross_triangle(const Triangle& tri, const Wat
   return {plane_distance(tri, r), v, w, det, true};
 }
 
+// Whether crossing c lies in [tmin, tmax], by its double t: NaN (a ray in the plane) never does.
+RAYCODE_HD inline bool crosses_within(const TriangleCrossing& c, float tmin, float tmax) {
+  return c.crosses && c.t >= tmin && c.t <= tmax;
+}
+
 // The hit of a crossing within [tmin, tmax], if it is one. The interval test uses the double t,
 // so the returned float t lies in [tmin, tmax] (rounding is monotonic and both ends are floats).
 RAYCODE_HD inline TriangleHit hit_within(const TriangleCrossing& c, float tmin, float tmax) {
   const TriangleHit miss{0.f, 0.f, 0.f, false};
-  if (!c.crosses || !(c.t >= tmin && c.t <= tmax)) return miss;  // NaN (in the plane) never hits
+  if (!crosses_within(c, tmin, tmax)) return miss;
   const float tf = static_cast<float>(c.t);
   if (!(tf <= 3.40282347e38f)) return miss;  // beyond float's range: not representable as a hit
   const float rcp = 1.f / c.det;

@@ -89,9 +89,14 @@ struct WideCrossings {
   }
 };
 
-// Whether crossing x lies in [tmin, tmax] (hit_within's interval test).
-RAYCODE_HD inline bool crosses_within(const TriangleCrossing& x, float tmin, float tmax) {
-  return x.crosses && x.t >= tmin && x.t <= tmax;
+// cross_triangle on one lane of b: its bit when it crosses within [tmin, tmax] (then c holds the
+// crossing), else 0. The scalar form of Triangles::cross, and the SIMD forms' fallback.
+RAYCODE_HD inline uint32_t cross_lane(const WideTriangles4& b, uint32_t lane, const WatertightRay& r,
+                                      float tmin, float tmax, WideCrossings& c) {
+  const TriangleCrossing x = cross_triangle(b.triangle(lane), r);
+  if (!crosses_within(x, tmin, tmax)) return 0;
+  c.set(lane, x);
+  return 1u << lane;
 }
 
 struct ScalarWideTriangles {
@@ -100,13 +105,8 @@ struct ScalarWideTriangles {
   RAYCODE_HD uint32_t cross(const WideTriangles4& b, float tmin, float tmax,
                             WideCrossings& c) const {
     uint32_t lanes = 0;
-    for (uint32_t lane = 0; lane < 4; ++lane) {
-      if (b.prim[lane] == kWideNoPrim) continue;
-      const TriangleCrossing x = cross_triangle(b.triangle(lane), ray);
-      if (!crosses_within(x, tmin, tmax)) continue;
-      c.set(lane, x);
-      lanes |= 1u << lane;
-    }
+    for (uint32_t lane = 0; lane < 4; ++lane)
+      if (b.prim[lane] != kWideNoPrim) lanes |= cross_lane(b, lane, ray, tmin, tmax, c);
     return lanes;
   }
 };
